@@ -13,7 +13,7 @@ namespace {
 
 struct BabbleFlags {
   BabblingConfig config;
-  std::string ranges = "paper";
+  std::string ranges = "reach";
   std::string out_dir;
 };
 

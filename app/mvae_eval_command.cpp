@@ -19,6 +19,8 @@ struct EvalOptions {
   std::string weights, data, json, strip;
   std::size_t samples = 0;
   int strip_frames = 8;
+  double noise_q = 0.0;
+  std::uint64_t seed = 1;
 };
 
 void write_strip(const EvalOptions& o, const maif::nets::TrainedModel& m, const maif::nets::Dataset& d,
@@ -45,26 +47,28 @@ void run_eval(const EvalOptions& o) {
   if (d.sha256 == m.dataset_sha256)
     std::fprintf(stderr, "maif mvae-eval: warning: %s is the dataset the model was trained on (not held out)\n",
                  o.data.c_str());
-  const maif::nets::EvaluationReport r = maif::nets::evaluate_model(m, d, o.samples);
+  const maif::nets::EvaluationReport r = maif::nets::evaluate_model(m, d, {o.samples, o.noise_q, o.seed});
   nlohmann::json j = maif::nets::to_json(r);
   j["weights"] = o.weights;
   j["data"] = o.data;
   j["dataset_sha256"] = d.sha256;
   j["architecture"] = std::string(m.model.arch.name);
+  j["noise_seed"] = o.seed;
   std::ofstream out(o.json);
   out << j.dump(2) << '\n';
   if (!out) throw std::runtime_error("cannot write " + o.json);
   auto row = [](const char* name, const maif::nets::ReconstructionScores& s) {
     std::printf("  %-14s", name);
     for (double v : s.joint_rmse_rad) std::printf(" %7.4f", v);
-    std::printf("  %9.5f %7.2f\n", s.image_mse, s.image_psnr_db);
+    std::printf("  %9.5f %7.2f %9.2f\n", s.image_mse, s.image_psnr_db, s.arm_image_psnr_db);
   };
-  std::printf("maif mvae-eval: %zu samples of %s\n  %-14s %7s %7s %7s %7s %7s %7s %7s  %9s %7s\n", r.samples,
-              o.data.c_str(), "z from", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "img MSE", "PSNR");
+  std::printf("maif mvae-eval: %zu samples of %s, joint noise variance %g rad^2\n  %-14s %7s %7s %7s %7s %7s %7s %7s  %9s %7s %9s\n",
+              r.samples, o.data.c_str(), o.noise_q, "z from", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "img MSE", "PSNR",
+              "arm PSNR");
   row("both", r.both);
   row("joints only", r.joints_only);
   row("image only", r.image_only);
-  std::printf("  (joint RMSE in rad; image MSE on [0,1] intensities; PSNR in dB)\n");
+  std::printf("  (joint RMSE in rad; image MSE on [0,1] intensities; PSNR in dB, whole frame and arm pixels)\n");
   if (!o.strip.empty()) write_strip(o, m, d, r.samples);
 }
 
@@ -77,6 +81,10 @@ void add_mvae_eval_command(CLI::App& app) {
   cmd->add_option("--data", o->data, "held-out dataset directory")->required();
   cmd->add_option("--json", o->json, "write the scores to this JSON file")->required();
   cmd->add_option("--samples", o->samples, "evaluate the first N samples (0 = all)")->capture_default_str();
+  cmd->add_option("--noise-q", o->noise_q, "joint-sensor noise variance [rad^2] added to the encoder's joint input")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", o->seed, "seed of the joint noise")->capture_default_str();
   cmd->add_option("--strip", o->strip, "write a PNG strip: real frames on top, reconstructions below");
   cmd->add_option("--strip-frames", o->strip_frames, "frames in the strip")->capture_default_str()->check(CLI::Range(1, 64));
   cmd->callback([o] { run_eval(*o); });

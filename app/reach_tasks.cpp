@@ -31,7 +31,7 @@ std::array<Eigen::VectorXd, 3> paper_goals() {
 }
 
 JointBox reach_box() {
-  return {"reach", v7(-1.2, -0.3, -0.5, -2.3, -0.5, 0.0, -0.5), v7(1.2, 0.8, 0.5, -0.0698, 0.5, 2.7, 1.2)};
+  return {"reach", v7(-1.2, -0.2, -0.5, -2.3, -0.5, 0.0, -0.5), v7(1.2, 0.6, 0.5, -0.0698, 0.5, 2.7, 1.2)};
 }
 
 JointBox babbling_box_paper() {

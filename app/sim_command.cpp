@@ -1,5 +1,6 @@
 // `maif sim`: closes the loop between a controller and the ODE plant and writes trace + summary.
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -33,6 +34,7 @@ struct SimFlags {
   std::string friction = "off";
   std::string noise_q = "0";
   std::string noise_qdot = "0";
+  std::string q_bias = "0";
   double dt = 1e-3;
   int substeps = 4;
   std::string task = "hold";
@@ -90,6 +92,7 @@ void run(const SimFlags& f) {
   cfg.sigmoid_friction = parse_on_off("--friction", f.friction);
   cfg.noise_q_var = parse_per_joint("--noise-q", f.noise_q, n, 0.0);
   cfg.noise_qdot_var = parse_per_joint("--noise-qdot", f.noise_qdot, n, 0.0);
+  cfg.q_bias = parse_per_joint("--q-bias", f.q_bias, n, -std::numeric_limits<double>::infinity());
   cfg.seed = f.seed;
 
   if (!std::isfinite(f.goal_time_s) || f.goal_time_s <= 0) throw std::invalid_argument("--goal-time must be > 0");
@@ -233,6 +236,10 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--noise-q", flags->noise_q, "Joint-angle sensor noise variance [rad^2], one or per joint")
       ->capture_default_str();
   sim->add_option("--noise-qdot", flags->noise_qdot, "Joint-velocity sensor noise variance [(rad/s)^2]")
+      ->capture_default_str();
+  sim->add_option("--q-bias", flags->q_bias,
+                  "Encoder bias [rad] added to the measured joint angles, one or per joint (the camera sees the "
+                  "true arm)")
       ->capture_default_str();
   sim->add_option("--dt", flags->dt, "Control period [s]")->capture_default_str();
   sim->add_option("--substeps", flags->substeps, "ODE steps per control period")->capture_default_str();

@@ -95,6 +95,12 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--reparameterise", s.loss.reparameterise, "sample z with the visual encoder's variance");
+  cmd->add_option("--joint-noise", s.loss.joint_input_noise_rad,
+                  "std [rad] of Gaussian noise added to the joint encoder's input of a share of the samples")
+      ->capture_default_str();
+  cmd->add_option("--joint-noise-fraction", s.loss.joint_input_noise_fraction,
+                  "share of the samples that get --joint-noise")
+      ->capture_default_str();
   cmd->add_option("--modality-dropout", s.loss.modality_dropout, "probability a sample loses one modality")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));

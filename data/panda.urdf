@@ -9,6 +9,7 @@
 <robot name="panda">
   <material name="white"><color rgba="1 1 1 1"/></material>
   <material name="black"><color rgba="0.25 0.25 0.25 1"/></material>
+  <material name="grey"><color rgba="0.55 0.55 0.55 1"/></material>
   <link name="link0">
     <inertial>
       <origin xyz="-0.041018 -0.00014 0.049974" rpy="0 0 0"/>
@@ -49,6 +50,27 @@
       <origin xyz="0.0 -0.037000000000000005 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.055" length="0.184"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.18700" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.05000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 -0.12400 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.05000 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint1" type="revolute">
     <parent link="link0"/><child link="link1"/>
@@ -81,6 +103,27 @@
       <origin xyz="0.0 0.0 0.037250000000000005" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.055" length="0.1845"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 -0.18900 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.05000 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.05000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.12450" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint2" type="revolute">
     <parent link="link1"/><child link="link2"/>
@@ -113,6 +156,27 @@
       <origin xyz="0.0825 0.028 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.055" length="0.166"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.11600" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.05000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.08250 -0.05000 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.08250 0.10600 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint3" type="revolute">
     <parent link="link2"/><child link="link3"/>
@@ -145,6 +209,27 @@
       <origin xyz="-0.0825 0.0345 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.055" length="0.179"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.05000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.10600" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="-0.08250 -0.05000 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="-0.08250 0.11900 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint4" type="revolute">
     <parent link="link3"/><child link="link4"/>
@@ -186,6 +271,27 @@
       <origin xyz="0.0 0.07300000000000001 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.052" length="0.114"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.26000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.21500" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.02100 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0550" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.12500 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0550" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint5" type="revolute">
     <parent link="link4"/><child link="link5"/>
@@ -218,6 +324,27 @@
       <origin xyz="0.088 0.015500000000000003 0.0" rpy="-1.5707963267948966 0.0 0.0"/>
       <geometry><cylinder radius="0.045" length="0.133"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 -0.01000" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0510" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.05100" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0510" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.08800 -0.04600 -0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0480" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.08800 0.07700 0.00000" rpy="-1.5707963267948966 0.0 0.0"/>
+      <geometry><cylinder radius="0.0480" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint6" type="revolute">
     <parent link="link5"/><child link="link6"/>
@@ -244,12 +371,23 @@
     <visual>
       <origin xyz="0.055 0.055 0.086" rpy="0 0 0"/>
       <geometry><sphere radius="0.033"/></geometry>
-      <material name="white"/>
+      <material name="grey"/>
     </visual>
     <collision>
       <origin xyz="0.055 0.055 0.086" rpy="0 0 0"/>
       <geometry><sphere radius="0.033"/></geometry>
     </collision>
+    <!-- dark joint caps (visual only): the real Panda's dark rings at the housing ends -->
+    <visual>
+      <origin xyz="0.00000 0.00000 0.05700" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
+    <visual>
+      <origin xyz="0.00000 0.00000 0.10200" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.0580" length="0.0140"/></geometry>
+      <material name="grey"/>
+    </visual>
   </link>
   <joint name="joint7" type="revolute">
     <parent link="link6"/><child link="link7"/>

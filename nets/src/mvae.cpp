@@ -8,7 +8,7 @@
 namespace maif::nets {
 namespace {
 
-constexpr std::uint64_t dropout_stream = 0xd509, noise_stream = 0x7015e;
+constexpr std::uint64_t dropout_stream = 0xd509, noise_stream = 0x7015e, joint_noise_stream = 0x101e7;
 
 enum class Kept { both, image_only, joints_only };
 
@@ -99,12 +99,24 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
 
   struct Workspace {  // per thread, reused across calls (no allocation once the sizes settle)
     NetworkTape<T> tv, tq, tdv, tdq;
-    Matrix<T> image_error, d_image, dz_v;
+    Matrix<T> image_error, d_image, dz_v, noisy_joints;
   };
   thread_local Workspace ws;
   NetworkTape<T>&tv = ws.tv, &tq = ws.tq, &tdv = ws.tdv, &tdq = ws.tdq;
   forward(m.enc_v, b.image_input, tv);
-  forward(m.enc_q, b.joints, tq);
+  const Matrix<T>* joint_input = &b.joints;
+  if (s.joint_input_noise_rad > 0 && s.joint_input_noise_fraction > 0) {
+    ws.noisy_joints = b.joints;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      Rng rng(mix_key(seed, joint_noise_stream, b.sample_ids[static_cast<std::size_t>(j)]));
+      if (rng.uniform() >= s.joint_input_noise_fraction) continue;
+      for (Eigen::Index k = 0; k < joint_count; ++k)
+        ws.noisy_joints(k, j) += static_cast<T>(rng.normal() * s.joint_input_noise_rad *
+                                                s.joint_input_noise_scale[static_cast<std::size_t>(k)]);
+    }
+    joint_input = &ws.noisy_joints;
+  }
+  forward(m.enc_q, *joint_input, tq);
   const Matrix<T>& ev = tv.output();  // [mu_v; logvar_v]
   const Matrix<T>& mu_q = tq.output();
 

@@ -27,6 +27,10 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
   if (!(s.adam.lr_gamma > 0 && s.adam.lr_gamma <= 1)) fail("lr gamma must be in (0, 1]");
   if (!(s.loss.kl_weight >= 0)) fail("KL weight must be >= 0");
   if (!(s.loss.modality_dropout >= 0 && s.loss.modality_dropout < 1)) fail("modality dropout must be in [0, 1)");
+  if (!(s.loss.joint_input_noise_rad >= 0 && std::isfinite(s.loss.joint_input_noise_rad)))
+    fail("joint input noise must be a finite value >= 0");
+  if (!(s.loss.joint_input_noise_fraction >= 0 && s.loss.joint_input_noise_fraction <= 1))
+    fail("joint input noise fraction must be in [0, 1]");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
   if (samples < 4) fail("dataset has " + std::to_string(samples) + " samples, need at least 4");
 }
@@ -190,6 +194,8 @@ nlohmann::json settings_to_json(const TrainSettings& s) {
           {"kl_weight", s.loss.kl_weight},
           {"reparameterise", s.loss.reparameterise},
           {"modality_dropout", s.loss.modality_dropout},
+          {"joint_input_noise_rad", s.loss.joint_input_noise_rad},
+          {"joint_input_noise_fraction", s.loss.joint_input_noise_fraction},
           {"validation_fraction", s.validation_fraction},
           {"seed", s.seed}};
 }
@@ -245,6 +251,9 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
   }
 
   const Vector<float> weights = pixel_weights(state.trained.normalisation);
+  LossSettings loss = s.loss;  // the joint-noise augmentation in normalised units of this normalisation
+  for (std::size_t k = 0; k < loss.joint_input_noise_scale.size(); ++k)
+    loss.joint_input_noise_scale[k] = 1.0 / static_cast<double>(state.trained.normalisation.q_std[k]);
   const auto batch = static_cast<std::size_t>(s.batch_size);
   const std::size_t batches = (split.train.size() + batch - 1) / batch;
   std::vector<MvaeGradients<float>> thread_grads(static_cast<std::size_t>(s.threads),
@@ -270,7 +279,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
       const std::size_t begin = b * batch, count = std::min(batch, order.size() - begin);
       for (auto& g : thread_grads) zero(g);
       const LossSums sums = batch_loss(pool, s.threads, state.trained.model, data, state.trained.normalisation,
-                                       weights, order.data() + begin, count, s.loss, loss_seed, &thread_grads);
+                                       weights, order.data() + begin, count, loss, loss_seed, &thread_grads);
       zero(grads);
       for (const auto& g : thread_grads) add_gradients(grads, g);  // fixed order: thread 0, 1, ...
       adam_step(state.trained.model, grads, state.adam, s.adam, lr);

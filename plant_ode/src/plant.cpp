@@ -87,7 +87,7 @@ struct Plant::Impl {
   dThreadingImplementationID threading = nullptr;
   std::vector<dBodyID> bodies;
   std::vector<dJointID> hinges;
-  Eigen::VectorXd q_ref, damping, armature, stiffness, rest, noise_q_sd, noise_qdot_sd;
+  Eigen::VectorXd q_ref, damping, armature, stiffness, rest, noise_q_sd, noise_qdot_sd, q_bias;
   Eigen::VectorXd angle_prev;  // last raw hinge angle (for unwrapping)
   Eigen::VectorXd q_rel;       // unwrapped hinge angle
   Eigen::VectorXd g_comp, motor, joint_torque, qdot_meas_prev;
@@ -113,6 +113,8 @@ struct Plant::Impl {
     if ((noise_q_sd.array() < 0).any() || (noise_qdot_sd.array() < 0).any())
       throw std::invalid_argument("plant: noise variances must be >= 0");
     noise_q_sd = noise_q_sd.cwiseSqrt();
+    q_bias = or_default(cfg.q_bias, n, 0.0, "encoder bias");
+    if (!q_bias.allFinite()) throw std::invalid_argument("plant: encoder bias must be finite");
     noise_qdot_sd = noise_qdot_sd.cwiseSqrt();
     if (cfg.sigmoid_friction && cfg.friction.phi1.size() == 0) cfg.friction = SigmoidFriction::panda_gaz2019();
     if (cfg.sigmoid_friction && cfg.friction.phi1.size() != n)
@@ -212,7 +214,7 @@ struct Plant::Impl {
 
   void measure(bool first) {
     for (int i = 0; i < n; ++i) {
-      sensors.q(i) = state.q(i) + noise_q_sd(i) * (noise_q_sd(i) > 0 ? noise.standard_normal() : 0.0);
+      sensors.q(i) = state.q(i) + q_bias(i) + noise_q_sd(i) * (noise_q_sd(i) > 0 ? noise.standard_normal() : 0.0);
       const double qd = state.qdot(i) + noise_qdot_sd(i) * (noise_qdot_sd(i) > 0 ? noise.standard_normal() : 0.0);
       const double raw = first ? 0.0 : (qd - qdot_meas_prev(i)) / cfg.control_period_s;
       sensors.qddot(i) = first ? 0.0 : sensors.qddot(i) + qddot_alpha * (raw - sensors.qddot(i));

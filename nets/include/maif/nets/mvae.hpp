@@ -9,6 +9,9 @@
 //   total = image + joint + kl_weight * kl                       (kl_weight 0 = the paper's code)
 // The paper writes the image term as MSE(x + P x, I + P I), which is the same thing.
 //
+// Joint-noise augmentation (LossSettings): the selected samples' encoder input is q_n + noise, the
+// joint target stays q_n. Keyed by (seed, sample id) like the other draws.
+//
 // Modality dropout: with probability p a sample loses one modality (image or joints, equally likely):
 // its encoder output is replaced by zero (and no noise/KL variance from a missing image), so either
 // encoder alone learns to give a usable z. Every random draw is keyed by (seed, sample id), so the
@@ -47,6 +50,13 @@ struct LossSettings {
   double kl_weight = 0.0;         // 0 = the paper's code
   bool reparameterise = false;    // add exp(logvar/2) * eps to z (the paper's code does)
   double modality_dropout = 0.0;  // probability that a sample loses one modality
+  // Joint-sensor noise augmentation: a share of the samples gets N(0, joint_input_noise_rad^2) added to
+  // the joint encoder's input (never to the joint target), so that z from both modalities learns to lean
+  // on the image where the joints disagree with it. joint_input_noise_scale converts rad to the
+  // normalised joint units (1 / q_std per joint); the trainer fills it from the normalisation.
+  double joint_input_noise_rad = 0.0;
+  double joint_input_noise_fraction = 0.0;
+  std::array<double, joint_count> joint_input_noise_scale{1, 1, 1, 1, 1, 1, 1};
 };
 
 // One mini-batch (or a thread's share of it): columns are samples.

@@ -13,22 +13,23 @@
 
 namespace maif::plant {
 
-// The default view: 1.2 m in front of the base (+x, the arm's front), at the height of the arm's top in
-// the home pose, looking down at the shoulder (joint 2, z = 0.333 m); image right = world +y. The field of
-// view is the narrowest that keeps every pose of the babbling ranges (q1 +-1.2, q2 +-1, q3 +-0.5,
-// q4 [-1, -0.05], q5 +-1, q6 [0, 1]) and the paper's goals inside the square frame, with the Panda hand
-// attached, with a margin (measured over 5000 seeded babbling poses and the 64 corners of the ranges, at
-// 128 px: >= 4 px at the top, left and right, 16 px at the bottom). The arm leaning 1 rad towards the
-// camera or swung 1.2 rad sideways is what needs this width; the price is that the arm covers only ~5 %
-// of the pixels in a typical pose (2.8 % at least). Looking down also turns reaching towards or away
-// from the camera into vertical image motion, which a level view would hide.
+// The default view: 1.2 m in front of the base (+x, the arm's front, as in the paper), 0.9 m to its left
+// (+y) and 1.2 m up, looking at the middle of the reach workspace (0.02, -0.06, 0.49). The field of view
+// is the narrowest that keeps every pose of the reach box (app/reach_tasks.hpp: q1 +-1.2, q2 [-0.2, 0.6],
+// q3 +-0.5, q4 [-2.3, -0.07], q5 +-0.5, q6 [0, 2.7], q7 [-0.5, 1.2]), the paper's goals and home inside the
+// square frame with the Panda hand attached and a 4 % margin (fitted over the 128 corners of the box and
+// 1500 seeded poses at 384 px). Why this view and not the paper's straight-on one: from straight ahead
+// the frame must be 77 degrees wide and the arm covers 4.2 % of the pixels; from the front-left corner
+// 59 degrees do, the arm covers 6.2-6.8 % (10-20 % more pixels change per 0.05 rad of q1..q6), and
+// reaching towards or away from the camera moves the arm across the image instead of along the optical
+// axis.
 struct CameraPlacement {
   int width = 128;                                   // [px]
   int height = 128;                                  // [px]
-  Eigen::Vector3d eye{1.2, 0.0, 1.2};                // camera centre, world [m]
-  Eigen::Vector3d target{0.0, 0.0, 0.333};           // point on the optical axis, world [m]
+  Eigen::Vector3d eye{1.2, 0.9, 1.2};                // camera centre, world [m]
+  Eigen::Vector3d target{0.02, -0.06, 0.49};         // point on the optical axis, world [m]
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();     // world direction shown as "up" in the image
-  double vertical_fov_deg = 76.0;                    // full vertical (= horizontal) field of view [deg]
+  double vertical_fov_deg = 59.5;                    // full vertical (= horizontal) field of view [deg]
   double near_m = 0.05;                              // depth clipping planes [m]
   double far_m = 5.0;
 };

@@ -8,7 +8,8 @@
 //   * rate limiting of the commanded torque (1000 N m/s) and saturation of the motor torque at tau_max;
 //   * hard joint limits (ODE hinge stops at the URDF limits).
 // Joint physics: motor armature, viscous damping, Gaz et al.'s sigmoid friction, an optional joint spring.
-// Sensors: q, qdot with seeded additive Gaussian noise and a low-pass-filtered qddot estimate.
+// Sensors: q, qdot with seeded additive Gaussian noise, an optional constant encoder bias on q, and a
+// low-pass-filtered qddot estimate.
 // Same configuration, seed and torque sequence give bit-identical trajectories. step() does not allocate.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -48,6 +49,9 @@ struct PlantConfig {
   Eigen::VectorXd spring_rest;                                  // spring rest angle [rad]; empty = 0
   Eigen::VectorXd noise_q_var;                                  // sensor noise variance [rad^2]; empty = 0
   Eigen::VectorXd noise_qdot_var;                               // [(rad/s)^2]; empty = 0
+  Eigen::VectorXd q_bias;                                       // encoder offset added to the measured q
+                                                                // [rad] (a miscalibrated encoder; the
+                                                                // camera still sees the true arm); empty = 0
   double qddot_filter_hz = 50.0;                                // cutoff of the qddot estimate's low-pass
   std::uint64_t seed = 1;                                       // sensor-noise seed
 };
