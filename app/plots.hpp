@@ -44,4 +44,17 @@ struct PlotRequest {
 // Draws the figures; returns the image files written (PNG and SVG of each figure).
 std::vector<std::filesystem::path> write_plots(const PlotRequest& request);
 
+// One figure of columns of a CSV against column `x` (e.g. the training's loss per epoch):
+// out_dir/<name>.png, <name>.svg, the script <name>.gp and gnuplot's messages in <name>.log.
+struct LinePlotRequest {
+  std::filesystem::path csv;
+  std::filesystem::path out_dir;
+  std::string name, title, xlabel, ylabel;
+  std::string x;                    // column name
+  std::vector<std::string> series;  // column names, one line each
+  bool log_y = false;
+  std::string gnuplot = "gnuplot";
+};
+std::vector<std::filesystem::path> write_line_plot(const LinePlotRequest& request);
+
 }  // namespace maif::app

@@ -3,6 +3,7 @@
 // (--checkpoint, default OUT.checkpoint) and --resume from it.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -11,12 +12,13 @@
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/trainer.hpp"
+#include "plots.hpp"
 
 namespace maif::app {
 namespace {
 
 struct TrainOptions {
-  std::string data, out, arch = "mvae128", checkpoint, log_json;
+  std::string data, out, arch = "mvae128", checkpoint, log_json, loss_curves;
   maif::nets::TrainSettings settings;
   bool quiet = false;
 };
@@ -26,6 +28,47 @@ std::string clock_text(double seconds) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
   return buf;
+}
+
+struct LossRow {
+  int epoch = 0;
+  double train = 0, validation = 0, validation_image = 0, validation_joints = 0, learning_rate = 0;
+};
+
+// Every epoch of the run so far as the --log-json file holds it (one JSON object per line; a resumed
+// run appends to the same file, so this covers the epochs before the resume too).
+std::vector<LossRow> read_loss_log(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::vector<LossRow> rows;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("epoch"))
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": not an epoch record of `maif train --log-json`");
+    rows.push_back({j.at("epoch").get<int>(), j.at("train_loss").get<double>(), j.at("validation_loss").get<double>(),
+                    j.at("validation_image").get<double>(), j.at("validation_joint").get<double>(),
+                    j.at("learning_rate").get<double>()});
+  }
+  return rows;
+}
+
+void write_loss_curves(const std::string& dir, const std::vector<LossRow>& rows) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  const fs::path csv = fs::path(dir) / "loss.csv";
+  {
+    std::ofstream out(csv);
+    out << "epoch,train,validation,validation_image,validation_joints,learning_rate\n";
+    out.precision(9);
+    for (const LossRow& r : rows)
+      out << r.epoch << ',' << r.train << ',' << r.validation << ',' << r.validation_image << ','
+          << r.validation_joints << ',' << r.learning_rate << '\n';
+    if (!out) throw std::runtime_error("cannot write " + csv.string());
+  }
+  write_line_plot({csv, dir, "loss_curves", "MVAE training loss", "epoch", "loss (mean per element)", "epoch",
+                   {"train", "validation", "validation_image", "validation_joints"}, true});
 }
 
 void run_train(const TrainOptions& o) {
@@ -54,7 +97,16 @@ void run_train(const TrainOptions& o) {
     log = std::make_unique<std::ofstream>(o.log_json, std::ios::app);
     if (!*log) throw std::runtime_error("cannot open " + o.log_json + " for writing");
   }
+  // The loss curves are redrawn after every epoch from all epochs so far (this run's; after a resume
+  // the earlier epochs come from the --log-json file if it is given, else they are missing).
+  std::vector<LossRow> epochs;
+  const auto draw_curves = [&] {
+    if (o.loss_curves.empty()) return;
+    write_loss_curves(o.loss_curves, o.log_json.empty() ? epochs : read_loss_log(o.log_json));
+  };
   cb.on_epoch = [&](const nets::EpochReport& r) {
+    epochs.push_back({r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
+                      r.learning_rate});
     std::fprintf(stderr,
                  "\repoch %d: train loss %.5f, validation loss %.5f (image %.5f, joints %.5f), lr %.3g, %.1f s\n",
                  r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
@@ -67,9 +119,11 @@ void run_train(const TrainOptions& o) {
                   .dump()
            << '\n'
            << std::flush;
+    draw_curves();
   };
   const nets::TrainResult result = nets::train(data, s, cb);
   nets::save_model(o.out, result.trained);
+  if (result.epochs.empty()) draw_curves();  // nothing left to train (a finished checkpoint): still draw
   std::fprintf(stderr, "maif train: wrote %s\n", o.out.c_str());
 }
 
@@ -109,6 +163,8 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(0.001, 0.9));
   cmd->add_option("--seed", s.seed, "seed of initialisation, shuffling and noise")->capture_default_str();
   cmd->add_option("--checkpoint", o->checkpoint, "checkpoint path (default OUT.checkpoint)");
+  cmd->add_option("--loss-curves", o->loss_curves,
+                  "directory for loss.csv and the loss curves (loss_curves.png/.svg), redrawn after every epoch");
   cmd->add_flag("--resume", s.resume, "continue from the checkpoint if it exists");
   cmd->add_option("--log-json", o->log_json, "append one JSON line per epoch to this file");
   cmd->add_flag("--quiet", o->quiet, "no progress bar");

@@ -30,10 +30,15 @@ inline std::vector<Eigen::VectorXd> paper_poses() {
           joints({0, 0.2, 0, -1, 0, 1.2, 0}), joints({-1, 0.5, 0, -1.2, 0, 1.6, 0})};
 }
 
-// Uniform draws from the paper's motor-babbling ranges (q7 = 1 as in their data set).
+// The reach box (app/reach_tasks.cpp reach_box()): the shipped model's babbling ranges and the random
+// goals' box, which the default camera view is framed for.
+inline constexpr std::array<double, 7> reach_lower{-1.2, -0.2, -0.5, -2.3, -0.5, 0.0, -0.5};
+inline constexpr std::array<double, 7> reach_upper{1.2, 0.6, 0.5, -0.0698, 0.5, 2.7, 1.2};
+
+// Uniform draws from the reach box.
 inline std::vector<Eigen::VectorXd> babbling_poses(int count, std::uint64_t seed) {
-  const std::array<double, 7> lower{-1.2, -1.0, -0.5, -1.0, -1.0, 0.0, 1.0};
-  const std::array<double, 7> upper{1.2, 1.0, 0.5, -0.05, 1.0, 1.0, 1.0};
+  const std::array<double, 7>& lower = reach_lower;
+  const std::array<double, 7>& upper = reach_upper;
   std::mt19937_64 engine(seed);
   std::vector<Eigen::VectorXd> poses;
   for (int n = 0; n < count; ++n) {
@@ -44,14 +49,12 @@ inline std::vector<Eigen::VectorXd> babbling_poses(int count, std::uint64_t seed
   return poses;
 }
 
-// The 64 corners of the babbling box (q7 = 1): where the arm reaches furthest.
+// The 128 corners of the reach box: where the arm reaches furthest.
 inline std::vector<Eigen::VectorXd> babbling_corners() {
   std::vector<Eigen::VectorXd> poses;
-  const std::array<double, 6> lower{-1.2, -1.0, -0.5, -1.0, -1.0, 0.0}, upper{1.2, 1.0, 0.5, -0.05, 1.0, 1.0};
-  for (int corner = 0; corner < 64; ++corner) {
+  for (int corner = 0; corner < 128; ++corner) {
     Eigen::VectorXd q(7);
-    for (int j = 0; j < 6; ++j) q[j] = (corner >> j & 1) ? upper[j] : lower[j];
-    q[6] = 1.0;
+    for (int j = 0; j < 7; ++j) q[j] = (corner >> j & 1) ? reach_upper[j] : reach_lower[j];
     poses.push_back(q);
   }
   return poses;

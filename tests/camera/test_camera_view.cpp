@@ -12,11 +12,12 @@
 using maif::plant::CameraPlacement;
 using maif::plant::PinholeView;
 
-TEST_CASE("the default view stands 1.2 m in front of the base, looks back at the arm, image right = +y") {
+TEST_CASE("the default view stands 1.2 m in front of the base and to its left, looks back at the arm, image right = +y") {
   const PinholeView view{CameraPlacement{}};
   const CameraPlacement& p = view.placement();
-  CHECK(std::hypot(p.eye.x(), p.eye.y()) == doctest::Approx(1.2));
-  CHECK(p.eye.x() > 0.0);
+  CHECK(p.eye.x() == doctest::Approx(1.2));  // the paper's 1.2 m in front
+  CHECK(p.eye.y() > 0.0);
+  CHECK(view.depth(Eigen::Vector3d(0, 0, 0.333)) > 1.0);  // the shoulder is in front of the camera
   // The target lands on the image centre; world up is up in the image; world +y is to the right.
   const auto centre = view.project(p.target);
   REQUIRE(centre.has_value());

@@ -99,6 +99,27 @@ TEST_CASE("sensor noise has the configured variance") {
   CHECK(sum2 / count == doctest::Approx(0.5).epsilon(0.05));
 }
 
+TEST_CASE("an encoder bias offsets the measured angles only; the arm and its links stay where they are") {
+  plant::PlantConfig biased;
+  biased.q_bias = vec({0.1, 0.0, -0.1, 0.0, 0.0, 0.0, 0.0});
+  plant::Plant with_bias(test::panda(), biased), without(test::panda(), plant::PlantConfig{});
+  with_bias.reset(test::goal2());
+  without.reset(test::goal2());
+  const Eigen::VectorXd tau = vec({1.0, -2.0, 0.5, 1.0, 0.2, -0.1, 0.05});
+  for (int k = 0; k < 200; ++k) {
+    with_bias.step(tau);
+    without.step(tau);
+  }
+  // Same physics bit for bit (the bias never enters the dynamics), measured q offset by exactly the bias.
+  CHECK(with_bias.state().q == without.state().q);
+  CHECK(with_bias.flange_pose().translation() == without.flange_pose().translation());
+  CHECK((with_bias.sensors().q - without.sensors().q - biased.q_bias).cwiseAbs().maxCoeff() < 1e-15);
+  CHECK(with_bias.sensors().qdot == without.sensors().qdot);
+  plant::PlantConfig bad;
+  bad.q_bias = vec({0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0, 0, 0});
+  CHECK_THROWS_WITH_AS(plant::Plant(test::panda(), bad), "plant: encoder bias must be finite", std::invalid_argument);
+}
+
 TEST_CASE("the qddot estimate follows a constant acceleration") {
   plant::PlantConfig cfg;
   cfg.gravity_compensation = true;
