@@ -54,7 +54,7 @@ struct ControllerInfo {
 struct MaifOptions {
   std::string weights;  // the safetensors the compiled-in header came from ("" = the shipped file)
   // Gains and variances; unset = the tuned default (maif_controller.cpp). One value for all joints.
-  std::optional<double> k_q, k_v, z_rate, k_a;
+  std::optional<double> k_q, k_v, z_rate, k_a, k_a_v;
   std::optional<double> var_q, var_qdot, var_mu, var_muprime, k_mu;
   int visual_period = 1;  // image terms every N controller steps
   int warm_up = 300;      // start-up iterations without action (the paper: 300)

@@ -25,7 +25,7 @@ constexpr std::size_t kJoints = kMaifJoints;
 // biases the reached pose by 6-35 mm, at 1e-3 by up to 6 mm. Beliefs mu', mu'': the paper's Sigma_mu, Sigma_mu', k_mu.
 struct TunedDefaults {
   double k_q = 0.6, k_v = 1e-4, z_rate = 8000, k_a = 700, var_q = 1, var_qdot = 1, var_mu = 2.5,
-         var_muprime = 1, k_mu = 11.67;
+         var_muprime = 1, k_mu = 11.67, k_a_v = 0;
 };
 // A given --maif-* value must be finite and not below `lowest` (gains may be 0, variances and rates
 // must be > 0: `strict`); unset means the tuned default. Never silently replaced.
@@ -61,6 +61,7 @@ class MaifController final : public LoopController {
     p.var_mu = pick(o.maif.var_mu, d.var_mu, "--maif-var-mu", true);
     p.var_muprime = pick(o.maif.var_muprime, d.var_muprime, "--maif-var-muprime", true);
     p.k_mu = pick(o.maif.k_mu, d.k_mu, "--maif-k-mu", true);
+    p.k_a_v = pick(o.maif.k_a_v, d.k_a_v, "--maif-k-a-v", false);
     p.visual_period = o.maif.visual_period;
     for (std::size_t i = 0; i < kJoints; ++i) p.tau_max[i] = static_cast<float>(arm.joints[i].effort * o.tau_max_scale);
     runtime_ = std::make_unique<MaifRuntime>(p);

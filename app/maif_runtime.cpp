@@ -56,6 +56,7 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
   if (in.z_rate >= 0) p.z_rate = in.z_rate;
   if (in.k_a >= 0) p.k_a = in.k_a;
   if (in.k_mu >= 0) p.k_mu = in.k_mu;
+  if (in.k_a_v >= 0) p.k_a_v = in.k_a_v;
   for (std::size_t i = 0; i < kMaifJoints; ++i) {
     if (in.var_q >= 0) p.var_q[i] = in.var_q;
     if (in.var_qdot >= 0) p.var_qdot[i] = in.var_qdot;

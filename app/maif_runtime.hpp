@@ -21,7 +21,7 @@ struct MaifModelInfo {
 
 struct MaifRuntimeParameters {
   float dt = 0.001f;
-  float k_q = -1, k_v = -1, z_rate = -1, k_a = -1;  // < 0: the kernel's defaults
+  float k_q = -1, k_v = -1, z_rate = -1, k_a = -1, k_a_v = -1;  // < 0: the kernel's defaults
   float var_q = -1, var_qdot = -1, var_mu = -1, var_muprime = -1, k_mu = -1;  // one value for every joint
   int visual_period = 1;
   float tau_max[kMaifJoints] = {87, 87, 87, 87, 12, 12, 12};

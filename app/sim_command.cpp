@@ -282,6 +282,9 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--maif-k-v", flags->maif.k_v, "MAIF weight of the image terms (default 1e-4; 0: proprioception only)");
   sim->add_option("--maif-z-rate", flags->maif.z_rate, "MAIF z learning rate [1/s] (default 8000)");
   sim->add_option("--maif-k-a", flags->maif.k_a, "MAIF action gain (default 700)");
+  sim->add_option("--maif-k-a-v", flags->maif.k_a_v,
+                  "MAIF visual action weight: the image error also drives the torque (default 0: the paper's "
+                  "proprioceptive action law)");
   sim->add_option("--maif-var-q", flags->maif.var_q, "MAIF Sigma_q [rad^2], all joints (default 1)");
   sim->add_option("--maif-var-qdot", flags->maif.var_qdot, "MAIF Sigma_qdot [(rad/s)^2], all joints (default 1)");
   sim->add_option("--maif-var-mu", flags->maif.var_mu, "MAIF Sigma_mu, all joints (default 2.5)");

@@ -235,6 +235,58 @@ TEST_CASE("MAIF visual period: the image terms run every N-th step and only with
   CHECK(!rig->maif.step(rig->state, rig->ws, sensors, rig->image.data(), with_image).visual_updated);
 }
 
+TEST_CASE("MAIF visual action: d_v is the joint-space pull of the image error, checked by central differences") {
+  using M = MvaeModel;
+  MaifParameters<double, M> p;
+  p.k_v = 0.2;
+  p.k_a_v = 3.0;
+  p.k_a = 100;
+  auto rig = std::make_unique<Rig<double, M, DecoderPath::reference>>(p, wide_limits<double>());
+  const auto z0 = seeded_latent<double, M>(0.7, 0.4);
+  JointVector<double, 7> q_seen{};
+  decode<double, M>(nearby(z0), q_seen, rig->image);  // the camera sees the arm of a nearby z
+  JointSensors<double, 7> sensors{};
+  decode<double, M>(z0, sensors.q, rig->goal_image);
+  REQUIRE(!rig->maif.reset(rig->state, z0.data(), sensors).fault());
+  const MaifGoal<double, 7> goal{sensors.q, rig->goal_image.data()};
+  const auto out = rig->maif.step(rig->state, rig->ws, sensors, rig->image.data(), goal);
+  REQUIRE(!out.status.fault());
+  // The image term alone ran (no goal image on a frame step with k_a_v > 0): the goal image equals the
+  // prediction at z0 anyway, so the decoder's image error against it is 0 either way; what the step
+  // used is the sensed image.
+  const std::array<double, M::latent_size> dz = rig->ws.dz_visual;
+  double dz_norm = 0;
+  for (double v : dz) dz_norm += v * v;
+  REQUIRE(dz_norm > 0);
+  const double h = 1e-4 / std::sqrt(dz_norm);
+  std::array<double, M::latent_size> plus = z0, minus = z0;
+  for (std::size_t i = 0; i < plus.size(); ++i) plus[i] += h * dz[i], minus[i] -= h * dz[i];
+  JointVector<double, 7> q_plus{}, q_minus{};
+  std::vector<double> unused;
+  decode<double, M>(plus, q_plus, unused);
+  decode<double, M>(minus, q_minus, unused);
+  double worst = 0, largest = 0;
+  for (std::size_t j = 0; j < 7; ++j) {
+    const double expected = (q_plus[j] - q_minus[j]) / (2 * h);  // q_std is inside decode()'s rad
+    worst = std::max(worst, std::abs(rig->state.visual_error[j] - expected));
+    largest = std::max(largest, std::abs(expected));
+  }
+  CAPTURE(largest);
+  REQUIRE(largest > 0);
+  CHECK(worst <= 1e-6 * largest);
+  // The held d_v enters the action: against k_a_v = 0, the torque differs by dt k_a k_a_v d_v.
+  MaifParameters<double, M> paper = p;
+  paper.k_a_v = 0;
+  auto plain = std::make_unique<Rig<double, M, DecoderPath::reference>>(paper, wide_limits<double>());
+  REQUIRE(!plain->maif.reset(plain->state, z0.data(), sensors).fault());
+  const auto out_plain = plain->maif.step(plain->state, plain->ws, sensors, rig->image.data(), goal);
+  for (std::size_t j = 0; j < 7; ++j) {
+    const double expected = p.dt * p.k_a * p.k_a_v * rig->state.visual_error[j];
+    CHECK(std::abs(out_plain.torque[j] - out.torque[j] - expected) <=
+          1e-12 * (1 + std::abs(out.torque[j])) + 1e-9 * std::abs(expected));
+  }
+}
+
 TEST_CASE("MAIF faults: non-finite sensors, goal or image hold the last torque and commit nothing") {
   using M = PaperModel;
   auto rig = std::make_unique<Rig<float, M>>(MaifParameters<float, M>{}, panda_joint_limits<float>());

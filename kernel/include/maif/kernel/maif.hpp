@@ -21,10 +21,25 @@
 //                VJP is linear in its cotangent). z += dt z_rate zdot.
 //   beliefs      mu'_dot  = mu'' + k_mu ( P_qdot (qdot - mu') - P_mu (mu' + mu - q_d) - P_mu' (mu'' + mu') )
 //                mu''_dot = -k_mu P_mu' (mu'' + mu')
-//   action       u -= dt k_a ( P_q (q - mu) + P_qdot (qdot - mu') ), then TorqueSafety
+//   action       u -= dt k_a ( P_q (q - mu) + P_qdot (qdot - mu') + k_a_v d_v ), then TorqueSafety
+//                (k_a_v = 0, the default, is the paper's law: the action sees proprioceptive errors only)
 //   free energy  F = sum_j P_q e_q^2 + P_qdot e_qdot^2 + P_mu e_mu^2 + P_mu' e_mu'^2  (as PAIF's)
 //                  + sum_p w_p (I_p - g_v,p)^2 on visual steps with an image
 //                evaluated at this step's state before the update.
+//
+// Visual action (an extension, off by default): the paper's general action law (its eq. 9) sums the
+// sensory prediction errors of every modality the action changes, and its MAIF keeps only the
+// proprioceptive ones. With k_a_v > 0 the image error acts on the torque too: on a step with a camera
+// frame, d_v = q_std . J_qn(z) J_v(z)^T [k_v w (I - g_v)] is the joint-space direction [rad] in which
+// the sensed image pulls the belief (the seen arm minus the believed arm, mapped through both
+// decoders' Jacobians; one input-VJP of the joint decoder per joint, ~7 x 41k multiply-adds); it is held
+// until the next frame. Its sign follows the proprioceptive term's (the action moves the arm so that the
+// camera sees it where the belief is), as Pezzato et al.'s sign-only d q / d a. Why: with the action
+// driven by proprioception alone, a biased encoder moves the true arm off the goal by the bias whatever
+// the camera shows (at rest the action nulls q - mu, so the image can only shift the belief, and the
+// measured angle follows it); with this term the image can pull the true arm back. With k_a_v > 0 a
+// step that carries a camera frame runs the sensed image term alone (no goal image term on that one
+// step), so one visual VJP per step still serves the z update and d_v.
 //
 // Visual term every N steps: with visual_period = N the image terms (sensory and goal) and hence the
 // visual decoder's forward and VJP run only on steps with step_count % N == 0, and on those only if
@@ -110,6 +125,7 @@ struct MaifParameters {
   T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
   T var_v_min = T(0.001);           // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
   int visual_period = 1;            // image terms on steps with step_count % visual_period == 0
+  T k_a_v = T(0);                   // visual action weight (header comment); 0 = the paper's action law
   // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
   JointVector<T, N> var_qdot = filled<T, N>(T(1.05));   // Sigma_qdot [rad^2/s^2] (paper code)
   JointVector<T, N> var_mu = filled<T, N>(T(2.5));      // Sigma_mu (paper)
@@ -131,9 +147,11 @@ const char* parameters_error(const MaifParameters<T, Model>& p) {
     for (const T& x : *v)
       if (!(x > T(0))) return "MAIF variances must be > 0";
   }
-  const JointVector<T, 8> scalars = {p.k_q, p.k_v, p.z_rate, p.visual_mask_scale, p.var_v_min, p.k_mu, p.k_a, p.dt};
+  const JointVector<T, 9> scalars = {p.k_q, p.k_v, p.z_rate, p.visual_mask_scale, p.var_v_min, p.k_mu, p.k_a, p.dt,
+                                     p.k_a_v};
   if (!all_finite(scalars)) return "MAIF gains, rates and dt must be finite";
   if (p.k_q < T(0) || p.k_v < T(0)) return "MAIF weights k_q and k_v must be >= 0";
+  if (p.k_a_v < T(0)) return "MAIF visual action weight k_a_v must be >= 0";
   if (!(p.z_rate > T(0))) return "MAIF z_rate must be > 0";
   if (!(p.visual_mask_scale > T(0)) || !(p.var_v_min > T(0)))
     return "MAIF visual_mask_scale and var_v_min must be > 0";
@@ -157,6 +175,7 @@ struct MaifState {
   JointVector<T, N> mu_prime{};           // rad/s
   JointVector<T, N> mu_double_prime{};    // rad/s^2
   JointVector<T, N> action{};             // integrated action u, N m
+  JointVector<T, N> visual_error{};       // d_v of the last camera frame, rad (0 unless k_a_v > 0)
   T free_energy = T(0);                   // F of the last committed step
   std::uint64_t step_count = 0;           // committed step() / imagine() calls since reset
   SafetyState<T, N> safety{};
@@ -166,7 +185,7 @@ template <class T, class Model>
 struct MaifWorkspace {
   DecoderWorkspace<T, typename Model::visual_decoder> visual;
   DecoderWorkspace<T, typename Model::proprio_decoder> proprio;
-  std::array<T, Model::latent_size> dz_visual{}, dz_proprio{};
+  std::array<T, Model::latent_size> dz_visual{}, dz_proprio{}, dz_joint{};
 };
 
 template <class T, class Model>
@@ -231,6 +250,7 @@ class Maif {
     state.mu_prime = finite ? initial.qdot : filled<T, N>(T(0));
     state.mu_double_prime = filled<T, N>(T(0));
     state.action = filled<T, N>(T(0));
+    state.visual_error = filled<T, N>(T(0));
     state.free_energy = T(0);
     state.step_count = 0;
     safety_.reset(state.safety);
@@ -297,8 +317,9 @@ class Maif {
       out.status = safety_.hold_after_bad_input(state.safety, out.torque);
       return out;
     }
-    const T* goal_image = goal ? goal->image : nullptr;
     const T* sensed_image = sensors ? image : nullptr;
+    const bool visual_action = parameters_.k_a_v > T(0) && act && sensed_image != nullptr;
+    const T* goal_image = goal && !visual_action ? goal->image : nullptr;
     const bool run_visual = visual_step && parameters_.k_v > T(0) && (sensed_image || goal_image);
 
     // Forward passes and the joint belief.
@@ -323,6 +344,7 @@ class Maif {
     decoder_vjp<Path>(ws.proprio, ws.dz_proprio.data());
 
     // Image cotangent, errors and the image part of F.
+    Vector visual_error = state.visual_error;
     if (run_visual) {
       const T* g = ws.visual.output();
       T* cv = ws.visual.output_cotangent();
@@ -349,6 +371,16 @@ class Maif {
       }
       decoder_vjp<Path>(ws.visual, ws.dz_visual.data());
       out.visual_updated = true;
+      if (visual_action) {  // d_v_j = q_std_j grad_z(g_qn,j) . dz_visual, at this step's z
+        for (std::size_t j = 0; j < N; ++j) {
+          T* c = ws.proprio.output_cotangent();
+          for (std::size_t k = 0; k < N; ++k) c[k] = k == j ? T(1) : T(0);
+          decoder_vjp<Path>(ws.proprio, ws.dz_joint.data());
+          T d = T(0);
+          for (std::size_t i = 0; i < latent_size; ++i) d += ws.dz_joint[i] * ws.dz_visual[i];
+          visual_error[j] = T(Model::q_std[j]) * d;
+        }
+      }
       out.image_error = sensed_sq / T(image_size);
       out.goal_image_error = goal_sq / T(image_size);
       free_energy += weighted_sq;
@@ -385,11 +417,12 @@ class Maif {
       mu_double_prime[j] = state.mu_double_prime[j] - dt * k_mu * p_muprime_[j] * e_muprime;
       if (act && sensors)
         action[j] -= dt * parameters_.k_a *
-                     (p_q_[j] * (sensors->q[j] - mu[j]) + p_qdot_[j] * (sensors->qdot[j] - state.mu_prime[j]));
+                     (p_q_[j] * (sensors->q[j] - mu[j]) + p_qdot_[j] * (sensors->qdot[j] - state.mu_prime[j]) +
+                      parameters_.k_a_v * visual_error[j]);
     }
     const JointVector<T, 1> energy = {free_energy};
     if (!finite || !all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) ||
-        !all_finite(action) || !all_finite(energy)) {
+        !all_finite(action) || !all_finite(energy) || !all_finite(visual_error)) {
       out.status = safety_.hold_after_bad_command(state.safety, out.torque);
       return out;
     }
@@ -402,6 +435,7 @@ class Maif {
     state.z = z;
     state.mu_prime = mu_prime;
     state.mu_double_prime = mu_double_prime;
+    state.visual_error = visual_error;
     if (act) state.action = parameters_.hold_action_at_limits ? out.torque : action;
     state.free_energy = free_energy;
     out.mu = mu;
