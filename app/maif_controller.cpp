@@ -76,6 +76,7 @@ class MaifController final : public LoopController {
                                   " pixels, the model expects " + std::to_string(frame_.size()) + " (--image-size)");
     std::copy(image.begin(), image.end(), frame_.begin());
     have_frame_ = true;
+    new_frame_ = true;
   }
   void on_goal_image(std::span<const float> image) override {
     if (image.size() != goal_image_.size()) throw std::invalid_argument("MAIF: goal image size mismatch");
@@ -103,7 +104,8 @@ class MaifController final : public LoopController {
   void compute(const plant::SensorReading& s, const Eigen::VectorXd& goal, Eigen::VectorXd& tau) override {
     load(s);
     const std::array<float, kJoints> qd = joint_floats(goal);
-    last_ = runtime_->step(q_.data(), qdot_.data(), image_or_null(), qd.data(), goal_image_or_null());
+    last_ = runtime_->step(q_.data(), qdot_.data(), image_or_null(), qd.data(), goal_image_or_null(), new_frame_);
+    new_frame_ = false;
     keep_prediction();
     tau.resize(kJoints);
     for (std::size_t i = 0; i < kJoints; ++i) tau(static_cast<Eigen::Index>(i)) = last_.torque[i];
@@ -152,7 +154,7 @@ class MaifController final : public LoopController {
   std::unique_ptr<MaifRuntime> runtime_;
   std::array<float, kJoints> q_{}, qdot_{};
   std::vector<float> frame_, goal_image_, predicted_;
-  bool have_frame_ = false, have_goal_image_ = false;
+  bool have_frame_ = false, have_goal_image_ = false, new_frame_ = false;
   MaifStepResult last_{};
 };
 

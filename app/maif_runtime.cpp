@@ -103,11 +103,11 @@ void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image,
 }
 
 MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float* image, const float* q_goal,
-                                 const float* goal_image) {
+                                 const float* goal_image, bool new_frame) {
   kernel::MaifGoal<float, kMaifJoints> g;
   for (std::size_t i = 0; i < kMaifJoints; ++i) g.q[i] = q_goal[i];
   g.image = goal_image;
-  return to_result(impl_->kernel.step(impl_->state, impl_->workspace, sensors(q, qdot), image, g));
+  return to_result(impl_->kernel.step(impl_->state, impl_->workspace, sensors(q, qdot), image, g, new_frame));
 }
 
 MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image) {
@@ -130,7 +130,9 @@ float MaifRuntime::z_rate() const { return 0; }
 float MaifRuntime::k_a() const { return 0; }
 void MaifRuntime::reset(const float*, const float*, const float*) {}
 void MaifRuntime::warm_up(const float*, const float*, const float*, int) {}
-MaifStepResult MaifRuntime::step(const float*, const float*, const float*, const float*, const float*) { return {}; }
+MaifStepResult MaifRuntime::step(const float*, const float*, const float*, const float*, const float*, bool) {
+  return {};
+}
 MaifStepResult MaifRuntime::imagine(const float*, const float*) { return {}; }
 
 #endif

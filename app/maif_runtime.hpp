@@ -54,7 +54,7 @@ class MaifRuntime {
   void warm_up(const float* q, const float* qdot, const float* image, int iterations);
   // image / goal_image: image_size values in [0,1] or nullptr.
   MaifStepResult step(const float* q, const float* qdot, const float* image, const float* q_goal,
-                      const float* goal_image);
+                      const float* goal_image, bool new_frame);
   MaifStepResult imagine(const float* q_goal, const float* goal_image);
 
  private:

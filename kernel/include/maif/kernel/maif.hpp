@@ -34,12 +34,14 @@
 // the sensed image pulls the belief (the seen arm minus the believed arm, mapped through both
 // decoders' Jacobians; one input-VJP of the joint decoder per joint, ~7 x 41k multiply-adds); it is held
 // until the next frame. Its sign follows the proprioceptive term's (the action moves the arm so that the
-// camera sees it where the belief is), as Pezzato et al.'s sign-only d q / d a. Why: with the action
+// camera sees it where the belief is), as Pezzato et al.'s sign-only d q / d a. d_v is computed on the
+// steps the caller marks as carrying a new camera frame (step()'s `new_frame`; a caller that passes the
+// latest frame on every step holds it between frames). Why: with the action
 // driven by proprioception alone, a biased encoder moves the true arm off the goal by the bias whatever
 // the camera shows (at rest the action nulls q - mu, so the image can only shift the belief, and the
 // measured angle follows it); with this term the image can pull the true arm back. With k_a_v > 0 a
-// step that carries a camera frame runs the sensed image term alone (no goal image term on that one
-// step), so one visual VJP per step still serves the z update and d_v.
+// step with a new frame runs the sensed image term alone (no goal image term on that one step, e.g. one
+// step in 100 with a 10 Hz camera at 1 kHz), so one visual VJP per step still serves the z update and d_v.
 //
 // Visual term every N steps: with visual_period = N the image terms (sensory and goal) and hence the
 // visual decoder's forward and VJP run only on steps with step_count % N == 0, and on those only if
@@ -270,10 +272,12 @@ class Maif {
     return SafetyStatus{};
   }
 
-  // One control step (normal mode). `image`: the latest camera frame or nullptr (no new frame).
-  Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal) const {
+  // One control step (normal mode). `image`: the latest camera frame or nullptr (none); `new_frame`:
+  // the frame arrived since the last step (only the visual action, k_a_v > 0, distinguishes).
+  Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal,
+              bool new_frame = true) const {
     const bool visual = state.step_count % static_cast<std::uint64_t>(parameters_.visual_period) == 0;
-    Output out = update(state, ws, &sensors, image, &goal, visual, true);
+    Output out = update(state, ws, &sensors, image, &goal, visual, true, new_frame);
     if (!out.status.fault()) ++state.step_count;
     return out;
   }
@@ -308,7 +312,7 @@ class Maif {
   // The common law. sensors == nullptr: no sensory terms; goal == nullptr: no goal terms;
   // visual_step: the image terms may run; act: integrate and send the action.
   Output update(State& state, Workspace& ws, const Sensors* sensors, const T* image, const Goal* goal,
-                bool visual_step, bool act) const {
+                bool visual_step, bool act, bool new_frame = false) const {
     using std::isfinite;
     Output out{};
     out.free_energy = state.free_energy;
@@ -318,7 +322,7 @@ class Maif {
       return out;
     }
     const T* sensed_image = sensors ? image : nullptr;
-    const bool visual_action = parameters_.k_a_v > T(0) && act && sensed_image != nullptr;
+    const bool visual_action = parameters_.k_a_v > T(0) && act && new_frame && sensed_image != nullptr;
     const T* goal_image = goal && !visual_action ? goal->image : nullptr;
     const bool run_visual = visual_step && parameters_.k_v > T(0) && (sensed_image || goal_image);
 
