@@ -197,6 +197,27 @@ TEST_CASE("every paper goal and babbling pose stays inside the frame, at 64, 128
   }
 }
 
+TEST_CASE("the default front-left view sees the arm larger than a straight-on view framing the same poses") {
+  // The straight-on alternative: 1.2 m in front at the same height, looking at the box's centre, with
+  // the narrowest field of view that holds the same poses (76.9 degrees, fitted like the default's).
+  const RigidBodyModel model(maif::test::panda_with_hand());
+  CameraConfig straight = config_of_size(128);
+  straight.placement.eye = {1.2, 0.0, 1.2};
+  straight.placement.target = {0.0, -0.012, 0.448};
+  straight.placement.vertical_fov_deg = 76.9;
+  Camera front_left(maif::test::panda_with_hand(), config_of_size(128)), straight_on(maif::test::panda_with_hand(), straight);
+  double covered_default = 0, covered_straight = 0;
+  const auto poses = maif::test::babbling_poses(300, 77);
+  for (const auto& q : poses) {
+    covered_default += maif::test::covered_pixels(render(front_left, poses_of(model, q)));
+    covered_straight += maif::test::covered_pixels(render(straight_on, poses_of(model, q)));
+  }
+  covered_default /= 128.0 * 128.0 * static_cast<double>(poses.size());
+  covered_straight /= 128.0 * 128.0 * static_cast<double>(poses.size());
+  MESSAGE("mean share of arm pixels: default view " << covered_default << ", straight-on view " << covered_straight);
+  CHECK(covered_default > 1.2 * covered_straight);
+}
+
 TEST_CASE("the image size is honoured: the arm's silhouette scales with the resolution") {
   const RigidBodyModel model(maif::test::panda_with_hand());
   const auto poses = poses_of(model, maif::test::paper_poses()[3]);
