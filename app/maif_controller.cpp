@@ -20,11 +20,14 @@ constexpr std::size_t kJoints = kMaifJoints;
 // Defaults tuned on the shipped model in the paper's sequence task on this plant (README, "MAIF").
 // The action law then equals PAIF's (Sigma_q = Sigma_qdot = 1, k_a = 700: with the dataset's joint
 // variances, ~0.1 rad^2, the position term is ten times the velocity term and the arm oscillates);
-// z_rate 8000/s lets the belief g_q(z) settle within ~50 ms; the image terms are weighted 1e-4 because
-// the decoder's images (PSNR 24 dB) are less exact than the joints: at k_v = 0.01 their mismatch
-// biases the reached pose by 6-35 mm, at 1e-3 by up to 6 mm. Beliefs mu', mu'': the paper's Sigma_mu, Sigma_mu', k_mu.
+// z_rate 8000/s lets the belief g_q(z) settle within ~50 ms; k_v = 2e-3 is the largest image weight
+// (of 1e-4, 1e-3, 2e-3, 3e-3, 5e-3) at which the sequence still reaches 5/5 goals within 1 cm, and one
+// at which covering the camera changes the result (at 1e-4 it does not): the decoder's arm pixels are
+// inexact (15 dB PSNR over the arm), so at 3e-3 and above their mismatch biases the reached pose by
+// 10-17 mm. k_a_v = 0: the paper's proprioceptive action law. Beliefs mu', mu'': the paper's
+// Sigma_mu, Sigma_mu', k_mu.
 struct TunedDefaults {
-  double k_q = 0.6, k_v = 1e-4, z_rate = 8000, k_a = 700, var_q = 1, var_qdot = 1, var_mu = 2.5,
+  double k_q = 0.6, k_v = 2e-3, z_rate = 8000, k_a = 700, var_q = 1, var_qdot = 1, var_mu = 2.5,
          var_muprime = 1, k_mu = 11.67, k_a_v = 0;
 };
 // A given --maif-* value must be finite and not below `lowest` (gains may be 0, variances and rates

@@ -279,7 +279,7 @@ void add_sim_command(CLI::App& app) {
                   "alone, no robot); writes the imagined joint and goal-image errors")
       ->capture_default_str();
   sim->add_option("--maif-k-q", flags->maif.k_q, "MAIF weight of the joint terms in the z update (default 0.6)");
-  sim->add_option("--maif-k-v", flags->maif.k_v, "MAIF weight of the image terms (default 1e-4; 0: proprioception only)");
+  sim->add_option("--maif-k-v", flags->maif.k_v, "MAIF weight of the image terms (default 2e-3; 0: proprioception only)");
   sim->add_option("--maif-z-rate", flags->maif.z_rate, "MAIF z learning rate [1/s] (default 8000)");
   sim->add_option("--maif-k-a", flags->maif.k_a, "MAIF action gain (default 700)");
   sim->add_option("--maif-k-a-v", flags->maif.k_a_v,
