@@ -1,7 +1,6 @@
-// The camera counts (issue 10): with the shipped model and the tuned defaults, covering the camera
-// changes MAIF's result; an encoder bias that the camera sees through is corrected with the visual
-// action term; under the paper's proprioceptive noise (variance 0.5) the camera lowers MAIF's error.
-// Short runs with bounds; README's tables are the full runs.
+// The camera is in the loop (issue 10): with the shipped model and the tuned defaults, covering the
+// camera changes MAIF's result on the paper's sequence while both still reach every goal within 1 cm.
+// (That the camera improves the result does not hold with this model: README, "MAIF" and "Claims".)
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -27,8 +26,10 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
   double largest_difference = 0;
   for (int g = 0; g < 5; ++g) {
     CHECK(final_ee_error(seeing, g) < 0.01);
+    CHECK(final_ee_error(covered, g) < 0.01);
     largest_difference = std::max(largest_difference, std::abs(final_ee_error(seeing, g) - final_ee_error(covered, g)));
   }
   CAPTURE(largest_difference);
+  CHECK(largest_difference > 0.002);  // 4.4 mm measured (goal 1: 3.7 seeing, 7.8 covered)
   CHECK(std::abs(seeing["ee_rmse_m"].get<double>() - covered["ee_rmse_m"].get<double>()) > 0.002);
 }
