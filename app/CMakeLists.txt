@@ -14,7 +14,7 @@ add_executable(maif
   sim_loop.cpp
   train_command.cpp
   mvae_eval_command.cpp)
-target_link_libraries(maif PRIVATE maif_warnings maif_plant maif_camera maif_kernel maif_nets CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(maif PRIVATE maif_warnings maif_plant maif_camera maif_kernel maif_nets maif_atomic_file CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # The MAIF kernel with the shipped model (codegen/) is compiled in one object library with the kernel's
 # fast flags; only plain arrays cross into the rest of the app (maif_runtime.hpp), so Eigen's ABI stays

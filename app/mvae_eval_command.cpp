@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "maif/atomic_file.hpp"
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/evaluation.hpp"
 #include "maif/nets/model_io.hpp"
@@ -38,7 +39,9 @@ void write_strip(const EvalOptions& o, const maif::nets::TrainedModel& m, const 
         strip[static_cast<std::size_t>(y) * W + f * w + x] = d.image(picks[f])[p];
         strip[static_cast<std::size_t>(y + h) * W + f * w + x] = recon[static_cast<std::size_t>(f) * d.image_size() + p];
       }
-  maif::plant::write_gray_png(o.strip, W, 2 * h, strip);
+  maif::AtomicFile file(o.strip);
+  maif::plant::write_gray_png(file.temporary().string(), W, 2 * h, strip);
+  file.commit();
 }
 
 void run_eval(const EvalOptions& o) {
@@ -54,9 +57,7 @@ void run_eval(const EvalOptions& o) {
   j["dataset_sha256"] = d.sha256;
   j["architecture"] = std::string(m.model.arch.name);
   j["noise_seed"] = o.seed;
-  std::ofstream out(o.json);
-  out << j.dump(2) << '\n';
-  if (!out) throw std::runtime_error("cannot write " + o.json);
+  maif::write_file_atomically(o.json, j.dump(2) + '\n');
   auto row = [](const char* name, const maif::nets::ReconstructionScores& s) {
     std::printf("  %-14s", name);
     for (double v : s.joint_rmse_rad) std::printf(" %7.4f", v);

@@ -10,6 +10,7 @@
 
 #include "cli_parsing.hpp"
 #include "commands.hpp"
+#include "maif/atomic_file.hpp"
 #include "maif/plant/arm_description.hpp"
 #include "maif/plant/camera.hpp"
 #include "maif/plant/gray_png.hpp"
@@ -83,7 +84,9 @@ void run(const RenderFlags& f) {
   plant::VisualDisturbance(disturbance).apply(image);
   std::vector<std::uint8_t> pixels(camera.pixel_count());
   plant::to_gray8(image, pixels);
-  plant::write_gray_png(f.out, camera.width(), camera.height(), pixels);
+  AtomicFile file(f.out);
+  plant::write_gray_png(file.temporary().string(), camera.width(), camera.height(), pixels);
+  file.commit();
   std::printf("maif render: wrote %s (%dx%d grayscale)\n", f.out.c_str(), camera.width(), camera.height());
 }
 

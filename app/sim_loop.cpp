@@ -5,11 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 
+#include "maif/atomic_file.hpp"
 #include "maif/plant/gray_png.hpp"
 #include "maif/plant/rigid_body_model.hpp"
 #include "plots.hpp"
@@ -24,10 +25,27 @@ struct FileCloser {
 };
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
-File open_for_writing(const fs::path& path) {
-  File f(std::fopen(path.c_str(), "w"));
-  if (!f) throw std::runtime_error("cannot write '" + path.string() + "'");
-  return f;
+// A text file written through a temporary name (see atomic_file.hpp): close() then commit().
+struct OutputFile {
+  explicit OutputFile(const fs::path& path) : atomic(path) {
+    file.reset(std::fopen(atomic.temporary().c_str(), "w"));
+    if (!file) throw std::runtime_error("cannot write '" + path.string() + "'");
+  }
+  std::FILE* get() const { return file.get(); }
+  void commit() {
+    const bool ok = std::fflush(file.get()) == 0 && !std::ferror(file.get());
+    if (std::fclose(file.release()) != 0 || !ok) throw std::runtime_error("cannot write '" + atomic.target().string() + "'");
+    atomic.commit();
+  }
+  AtomicFile atomic;
+  File file;
+};
+
+// Camera frames are many small files: renamed into place but not flushed to disk one by one.
+void save_png(const fs::path& path, const plant::Camera& camera, const std::vector<std::uint8_t>& gray) {
+  AtomicFile file(path, FileSync::rename_only);
+  plant::write_gray_png(file.temporary().string(), camera.width(), camera.height(), gray);
+  file.commit();
 }
 
 void write_header(std::FILE* f, int n, bool belief, bool image_error) {
@@ -51,6 +69,8 @@ struct EpisodeOutcome {
   std::vector<double> ee_error;  // per plant period
   double max_drift = 0.0;
   long nan_steps = 0, faults = 0, steps = 0, frames = 0;
+  double max_motor_tau = 0.0, max_motor_dtau = 0.0;  // the plant's motor torque [N m], [N m/s]
+  plant::PlantState limits;                          // the plant's limit counters at the episode's end
 };
 
 // The camera side of one episode: the feed, the goal images, the saved frames.
@@ -73,7 +93,7 @@ class EpisodeCamera {
       feed_.latest_gray8(gray_);
       char name[64];
       std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(feed_.frame_index()));
-      plant::write_gray_png((frames_dir_ / name).string(), feed_.camera().width(), feed_.camera().height(), gray_);
+      save_png(frames_dir_ / name, feed_.camera(), gray_);
       // The controller's prediction g_v(z) at the same instant (its last step), clipped to [0, 1] for
       // the 8-bit file: the decoder's linear output may stray slightly outside.
       const auto predicted = controller.predicted_image();
@@ -81,7 +101,7 @@ class EpisodeCamera {
         for (std::size_t i = 0; i < gray_.size(); ++i)
           gray_[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(static_cast<double>(predicted[i]), 0.0, 1.0)));
         std::snprintf(name, sizeof name, "predicted_%06lld.png", static_cast<long long>(feed_.frame_index()));
-        plant::write_gray_png((frames_dir_ / name).string(), feed_.camera().width(), feed_.camera().height(), gray_);
+        save_png(frames_dir_ / name, feed_.camera(), gray_);
       }
     }
     return true;
@@ -93,8 +113,7 @@ class EpisodeCamera {
     controller.on_goal_image(goal_image_);
     if (!frames_dir_.empty()) {
       feed_.camera().read(std::span<std::uint8_t>(gray_));
-      plant::write_gray_png((frames_dir_ / ("goal_" + std::to_string(index) + ".png")).string(),
-                            feed_.camera().width(), feed_.camera().height(), gray_);
+      save_png(frames_dir_ / ("goal_" + std::to_string(index) + ".png"), feed_.camera(), gray_);
     }
   }
 
@@ -151,6 +170,7 @@ EpisodeOutcome run_episode(plant::Plant& plant, LoopController& controller, cons
   samples.reserve(static_cast<std::size_t>(steps));
   out.ee_error.reserve(static_cast<std::size_t>(steps));
 
+  Eigen::VectorXd motor_prev = plant.state().tau_motor;
   for (long k = 0; k < steps; ++k) {
     goals.advance(static_cast<double>(k) * dt, camera, controller);
     const Eigen::VectorXd& goal = goals.goal();
@@ -165,6 +185,9 @@ EpisodeOutcome run_episode(plant::Plant& plant, LoopController& controller, cons
     const auto& st = plant.state();
     if (!tau_finite || !st.q.allFinite() || !st.qdot.allFinite()) ++out.nan_steps;
     out.max_drift = std::max(out.max_drift, (st.q - episode.q0).cwiseAbs().maxCoeff());
+    out.max_motor_tau = std::max(out.max_motor_tau, st.tau_motor.cwiseAbs().maxCoeff());
+    out.max_motor_dtau = std::max(out.max_motor_dtau, (st.tau_motor - motor_prev).cwiseAbs().maxCoeff() / dt);
+    motor_prev = st.tau_motor;
     const Eigen::Vector3d ee = plant.flange_pose().translation();
     const double ee_err = (ee - goal_flange).norm();
     out.ee_error.push_back(ee_err);
@@ -185,6 +208,7 @@ EpisodeOutcome run_episode(plant::Plant& plant, LoopController& controller, cons
   }
   out.steps = steps;
   out.metrics = compute_reach_metrics(samples, goals.starts());
+  out.limits = plant.state();
   return out;
 }
 
@@ -259,31 +283,38 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
   std::vector<double> err_sum, err_sum2;
   double sq_sum = 0.0;
   long sq_count = 0;
-  double max_tau = 0.0, max_dtau = 0.0;
+  double max_tau = 0.0, max_dtau = 0.0, max_motor_tau = 0.0, max_motor_dtau = 0.0;
+  std::int64_t command_rate_limited = 0, command_saturated = 0, motor_rate_limited = 0, motor_saturated = 0;
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t e = 0; e < setup.episodes.size(); ++e) {
-    File trace;
+    std::optional<OutputFile> trace;
     if (e == 0) {
-      trace = open_for_writing(fs::path(setup.out_dir) / "trace.csv");
-      if (!setup.imagine) write_header(trace.get(), plant.dof(), controller.has_belief(), controller.predicts_images());
+      trace.emplace(fs::path(setup.out_dir) / "trace.csv");
+      if (!setup.imagine) write_header(trace->get(), plant.dof(), controller.has_belief(), controller.predicts_images());
     }
     std::optional<EpisodeCamera> camera;
     if (setup.camera)
       camera.emplace(plant.arm(), *setup.camera,
                      e == 0 && setup.save_frames ? fs::path(setup.out_dir) / "frames" : fs::path());
     const EpisodeOutcome o =
-        setup.imagine ? run_imagined_episode(plant, controller, model, setup.episodes[e], trace.get(),
+        setup.imagine ? run_imagined_episode(plant, controller, model, setup.episodes[e], trace ? trace->get() : nullptr,
                                              camera ? &*camera : nullptr)
-                      : run_episode(plant, controller, model, setup.episodes[e], setup.control_divider, trace.get(),
-                                    camera ? &*camera : nullptr);
+                      : run_episode(plant, controller, model, setup.episodes[e], setup.control_divider,
+                                    trace ? trace->get() : nullptr, camera ? &*camera : nullptr);
     summary.frames += o.frames;
-    if (trace && std::fflush(trace.get()) != 0) throw std::runtime_error("cannot write trace.csv");
+    if (trace) trace->commit();
     summary.steps += o.steps;
     summary.max_joint_drift_rad = std::max(summary.max_joint_drift_rad, o.max_drift);
     summary.nan_steps += o.nan_steps;
     summary.faults += o.faults;
     max_tau = std::max(max_tau, o.metrics.max_abs_tau_nm);
     max_dtau = std::max(max_dtau, o.metrics.max_abs_dtau_nm_per_s);
+    max_motor_tau = std::max(max_motor_tau, o.max_motor_tau);
+    max_motor_dtau = std::max(max_motor_dtau, o.max_motor_dtau);
+    command_rate_limited += o.limits.command_rate_limited;
+    command_saturated += o.limits.command_saturated;
+    motor_rate_limited += o.limits.motor_rate_limited;
+    motor_saturated += o.limits.motor_saturated;
     for (double x : o.ee_error) {
       sq_sum += x * x;
       ++sq_count;
@@ -329,13 +360,19 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
   j["ee_rmse_m"] = summary.ee_rmse_m;
   j["max_abs_tau_nm"] = max_tau;
   j["max_abs_dtau_nm_per_s"] = max_dtau;
+  // The plant's motor torque (command + gravity compensation, as the joints feel it) and how many
+  // periods each limit of the plant's torque contract acted in (plant.hpp).
+  j["max_abs_motor_tau_nm"] = max_motor_tau;
+  j["max_abs_motor_dtau_nm_per_s"] = max_motor_dtau;
+  j["plant_limit_steps"] = {{"command_rate", command_rate_limited}, {"command_saturation", command_saturated},
+                            {"motor_rate", motor_rate_limited}, {"motor_saturation", motor_saturated}};
   if (setup.episodes.size() == 1) {
     j["goals"] = per_goal;
   } else {
     j["ee_error_final_m"] = stats_json(final_errors);
     j["settle_time_s"] = stats_json(settle_times);
     j["episode_ee_rmse_m"] = stats_json(episode_rmse);
-    File stats = open_for_writing(fs::path(setup.out_dir) / "ee_error_stats.csv");
+    OutputFile stats(fs::path(setup.out_dir) / "ee_error_stats.csv");
     std::fprintf(stats.get(), "t,ee_err_mean,ee_err_std\n");
     const double count = static_cast<double>(setup.episodes.size());
     for (std::size_t k = 0; k < err_sum.size(); ++k) {
@@ -344,13 +381,10 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
       std::fprintf(stats.get(), "%.6f,%.9g,%.9g\n", static_cast<double>(k + 1) * plant.config().control_period_s,
                    mean, std::sqrt(var));
     }
+    stats.commit();
   }
   j["config"] = nlohmann::ordered_json::parse(setup.config_json);
-  {
-    std::ofstream out(fs::path(setup.out_dir) / "summary.json");
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write summary.json in '" + setup.out_dir + "'");
-  }
+  write_file_atomically(fs::path(setup.out_dir) / "summary.json", j.dump(2) + "\n");
 
   if (setup.plots) {
     PlotRequest request;

@@ -10,7 +10,10 @@
 //                FK(q_d)| in m;
 //   summary.json steps, duration_s, max_joint_drift_rad, nan_steps, faults, wall_time_s, the reaching
 //                measures of reach_metrics.hpp per goal and overall, for several episodes (random task)
-//                their statistics, and the configuration;
+//                their statistics, the command's and the plant's motor torque maxima (max_abs_tau_nm,
+//                max_abs_dtau_nm_per_s; max_abs_motor_tau_nm, max_abs_motor_dtau_nm_per_s) and how many
+//                periods each limit of the plant acted in (plant_limit_steps), and the configuration;
+//                every file here is written under a temporary name and renamed when complete;
 //   ee_error_stats.csv (several episodes) mean and standard deviation of ee_err over episodes vs time;
 //   frames/      with --save-frames, every camera frame of the first episode as 8-bit PNG
 //                (frame_NNNNNN.png, NNNNNN = the frame index k at t_k = k / rate), plus goal_N.png;

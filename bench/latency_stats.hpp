@@ -8,10 +8,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "maif/atomic_file.hpp"
 
 namespace maif::bench {
 
@@ -64,10 +65,10 @@ inline bool pin_to_cpu(int& cpu, const char* program) {
 // if the file cannot be opened or written. Works for nlohmann::json and nlohmann::ordered_json.
 template <class Json>
 bool write_json(const std::string& path, const Json& json, const char* program) {
-  std::ofstream file(path);
-  file << json.dump(2) << "\n";
-  if (!file) {
-    std::fprintf(stderr, "%s: cannot write %s\n", program, path.c_str());
+  try {
+    maif::write_file_atomically(path, json.dump(2) + "\n");
+  } catch (const maif::FileWriteError& e) {
+    std::fprintf(stderr, "%s: %s\n", program, e.what());
     return false;
   }
   return true;

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "maif/atomic_file.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "maif/nets/sha256.hpp"
@@ -202,20 +203,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     const std::string path = (std::filesystem::path(out_dir) / (ident + ".hpp")).string();
-    const std::string tmp = path + ".partial";
-    {
-      std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-      o << text;
-      if (!o) {
-        std::fprintf(stderr, "maif-codegen: cannot write %s\n", tmp.c_str());
-        return 1;
-      }
-    }
-    std::filesystem::rename(tmp, path, ec);  // never leave a half-written header behind
-    if (ec) {
-      std::fprintf(stderr, "maif-codegen: cannot rename %s: %s\n", tmp.c_str(), ec.message().c_str());
-      return 1;
-    }
+    maif::write_file_atomically(path, text);  // never leaves a half-written header behind
   } catch (const std::exception& e) {
     std::fprintf(stderr, "maif-codegen: %s\n", e.what());
     return 1;

@@ -1,3 +1,13 @@
+# maif_atomic_file: every file the tools write goes through it (include/maif/atomic_file.hpp). Its own
+# small library (POSIX only, no Eigen) so that the benchmarks and the app use it without the trainer.
+add_library(maif_atomic_file STATIC src/atomic_file.cpp)
+target_include_directories(maif_atomic_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(maif_atomic_file PUBLIC cxx_std_20)
+target_link_libraries(maif_atomic_file PRIVATE maif_warnings)
+if(NOT MAIF_BUILD_NETS)
+  return()
+endif()
+
 # The multimodal VAE, its dataset format and its C++ trainer (library maif_nets).
 # include/maif/nets/architecture.hpp is freestanding (constexpr, no heap): the codegen and the kernel
 # include it through the header-only target maif_nets_architecture without linking the trainer.
@@ -21,7 +31,7 @@ add_library(maif_nets
   src/evaluation.cpp)
 target_include_directories(maif_nets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(maif_nets
-  PUBLIC maif_nets_architecture Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
+  PUBLIC maif_nets_architecture maif_atomic_file Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE maif_warnings)
 
 # AVX2 + FMA for the trainer's GEMMs (~1.7x training throughput on this machine). Off by default:

@@ -4,7 +4,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <span>
 
+#include "maif/atomic_file.hpp"
 #include "maif/nets/npy.hpp"
 #include "maif/nets/sha256.hpp"
 
@@ -22,10 +25,12 @@ std::vector<std::byte> read_bytes(const std::string& path) {
   return bytes;
 }
 
-void write_bytes(const std::string& path, const std::vector<std::byte>& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw DatasetError("dataset: error writing " + path);
+void write_bytes(const std::string& path, std::span<const std::byte> bytes) {
+  try {
+    write_file_atomically(path, bytes);
+  } catch (const FileWriteError& e) {
+    throw DatasetError(std::string("dataset: ") + e.what());
+  }
 }
 
 }  // namespace
@@ -48,6 +53,11 @@ void write_dataset(const std::string& dir, Dataset& d) {
   h.update(qdot);
   h.update(images);
   d.sha256 = h.finish_hex();
+  // meta.json goes first and comes back last: a dataset rewritten in place and killed half-way has no
+  // meta.json (or, if the kill hit between the renames, a checksum that no longer matches), so it
+  // never reads as valid.
+  std::filesystem::remove(dir + "/meta.json", ec);
+  if (ec) throw DatasetError("dataset: cannot remove the old " + dir + "/meta.json: " + ec.message());
   write_bytes(dir + "/q.npy", q);
   write_bytes(dir + "/qdot.npy", qdot);
   write_bytes(dir + "/images.npy", images);
@@ -56,18 +66,27 @@ void write_dataset(const std::string& dir, Dataset& d) {
   d.meta["image_height"] = d.height;
   d.meta["image_width"] = d.width;
   d.meta["sha256"] = d.sha256;
-  std::ofstream meta(dir + "/meta.json", std::ios::trunc);
-  meta << d.meta.dump(2) << '\n';
-  if (!meta) throw DatasetError("dataset: error writing " + dir + "/meta.json");
+  const std::string meta = d.meta.dump(2) + '\n';
+  write_bytes(dir + "/meta.json", std::as_bytes(std::span<const char>(meta.data(), meta.size())));
 }
 
 Dataset read_dataset(const std::string& dir) {
   const std::string meta_path = dir + "/meta.json";
   std::ifstream meta_in(meta_path);
   if (!meta_in) throw DatasetError("dataset: cannot open " + meta_path);
+  const std::string meta_text((std::istreambuf_iterator<char>(meta_in)), std::istreambuf_iterator<char>());
+  if (meta_in.bad()) throw DatasetError("dataset: error reading " + meta_path);
+  return decode_dataset(meta_text, read_bytes(dir + "/q.npy"), read_bytes(dir + "/qdot.npy"),
+                        read_bytes(dir + "/images.npy"), dir);
+}
+
+Dataset decode_dataset(const std::string& meta_text, const std::vector<std::byte>& q_bytes,
+                       const std::vector<std::byte>& qdot_bytes, const std::vector<std::byte>& image_bytes,
+                       const std::string& dir) {
+  const std::string meta_path = dir + "/meta.json";
   Dataset d;
   try {
-    d.meta = nlohmann::json::parse(meta_in);
+    d.meta = nlohmann::json::parse(meta_text);
   } catch (const nlohmann::json::exception& e) {
     throw DatasetError("dataset: " + meta_path + " is not valid JSON: " + e.what());
   }
@@ -86,9 +105,6 @@ Dataset read_dataset(const std::string& dir) {
   if (samples <= 0 || d.height <= 0 || d.width <= 0)
     throw DatasetError("dataset: " + meta_path + " has non-positive samples or image size");
 
-  const auto q_bytes = read_bytes(dir + "/q.npy");
-  const auto qdot_bytes = read_bytes(dir + "/qdot.npy");
-  const auto image_bytes = read_bytes(dir + "/images.npy");
   NpyHeader q, qdot, images;  // parsed in place: the 800 MB of a 50k-sample image array is not copied twice
   try {
     q = parse_npy(q_bytes, dir + "/q.npy");

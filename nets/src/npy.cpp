@@ -1,5 +1,7 @@
 #include "maif/nets/npy.hpp"
 
+#include "maif/atomic_file.hpp"
+
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -57,10 +59,11 @@ std::vector<std::byte> encode_npy(NpyType type, const std::vector<std::int64_t>&
 void write_npy(const std::string& path, NpyType type, const std::vector<std::int64_t>& shape, const void* data,
                std::size_t bytes) {
   const std::vector<std::byte> file = encode_npy(type, shape, data, bytes);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw NpyError("cannot open " + path + " for writing");
-  out.write(reinterpret_cast<const char*>(file.data()), static_cast<std::streamsize>(file.size()));
-  if (!out) throw NpyError("error writing " + path);
+  try {
+    write_file_atomically(path, file);
+  } catch (const FileWriteError& e) {
+    throw NpyError(e.what());
+  }
 }
 
 NpyHeader parse_npy(const std::vector<std::byte>& file, const std::string& what) {

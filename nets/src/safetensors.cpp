@@ -1,5 +1,7 @@
 #include "maif/nets/safetensors.hpp"
 
+#include "maif/atomic_file.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -46,10 +48,11 @@ std::vector<std::byte> encode_safetensors(const SafetensorsFile& file) {
 
 void write_safetensors(const std::string& path, const SafetensorsFile& file) {
   const std::vector<std::byte> bytes = encode_safetensors(file);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw SafetensorsError("safetensors: cannot open " + path + " for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw SafetensorsError("safetensors: error writing " + path);
+  try {
+    write_file_atomically(path, bytes);
+  } catch (const FileWriteError& e) {
+    throw SafetensorsError(std::string("safetensors: ") + e.what());
+  }
 }
 
 SafetensorsFile decode_safetensors(const std::vector<std::byte>& bytes, const std::string& what) {

@@ -16,6 +16,6 @@ maif_add_doctest(NAME kernel_tests
 maif_add_doctest(NAME app_support_tests
   SOURCES test_reach_metrics.cpp test_plots.cpp
           ${CMAKE_CURRENT_SOURCE_DIR}/../../app/reach_metrics.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../../app/plots.cpp
-  LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
+  LIBS Eigen3::Eigen nlohmann_json::nlohmann_json maif_atomic_file
   LABELS sanitize)
 target_include_directories(app_support_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../app)

@@ -1,0 +1,105 @@
+// Files written through a temporary name: complete or absent under their own name, never half, also
+// when the writer is killed at a random moment.
+#include <doctest/doctest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <thread>
+
+#include "maif/atomic_file.hpp"
+#include "maif/nets/safetensors.hpp"
+
+namespace fs = std::filesystem;
+using namespace maif;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::size_t files_in(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
+}
+
+nets::SafetensorsFile big_file(int version) {
+  nets::SafetensorsFile f;
+  f.tensors["w"] = nets::Tensor{{1024, 1024}, std::vector<float>(1024 * 1024, static_cast<float>(version))};
+  f.metadata["version"] = std::to_string(version);
+  return f;
+}
+
+}  // namespace
+
+TEST_CASE("write_file_atomically replaces the file and leaves no temporary behind") {
+  const fs::path dir = scratch("atomic_basic");
+  write_file_atomically(dir / "a.txt", std::string_view("first"));
+  write_file_atomically(dir / "a.txt", std::string_view("second, longer"));
+  CHECK(slurp(dir / "a.txt") == "second, longer");
+  write_file_atomically(dir / "b.txt", std::string_view("fast"), FileSync::rename_only);
+  CHECK(slurp(dir / "b.txt") == "fast");
+  CHECK(files_in(dir) == 2);
+  CHECK_THROWS_WITH_AS(write_file_atomically(dir / "missing" / "c.txt", std::string_view("x")),
+                       doctest::Contains("cannot write"), FileWriteError);
+}
+
+TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was") {
+  const fs::path dir = scratch("atomic_abandon");
+  write_file_atomically(dir / "out.csv", std::string_view("old"));
+  {
+    AtomicFile f(dir / "out.csv");
+    std::ofstream(f.temporary()) << "half a ne";
+    CHECK(f.temporary().parent_path() == dir);
+    CHECK(f.temporary() != f.target());
+  }  // an exception or early return: no commit
+  CHECK(slurp(dir / "out.csv") == "old");
+  CHECK(files_in(dir) == 1);
+  AtomicFile never_written(dir / "other.csv");
+  CHECK_THROWS_AS(never_written.commit(), FileWriteError);
+  CHECK_FALSE(fs::exists(dir / "other.csv"));
+}
+
+TEST_CASE("a writer killed at random moments never leaves a half file under the name") {
+  const fs::path dir = scratch("atomic_kill");
+  const std::string target = (dir / "weights.safetensors").string();
+  nets::write_safetensors(target, big_file(0));
+  int versions_seen_new = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const pid_t child = fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {  // rewrites the 4 MB file until killed
+      try {
+        for (int v = 1;; ++v) nets::write_safetensors(target, big_file(v));
+      } catch (...) {
+        _exit(1);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(3 + 7 * trial));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    CHECK(WIFSIGNALED(status));
+    const nets::SafetensorsFile f = nets::read_safetensors(target);  // throws on a half file
+    const int version = std::stoi(f.metadata.at("version"));
+    CHECK(f.tensors.at("w").values.front() == static_cast<float>(version));
+    CHECK(f.tensors.at("w").values.back() == static_cast<float>(version));
+    versions_seen_new += version > 0;
+    for (const auto& e : fs::directory_iterator(dir))  // the killed writer's leftover has another name
+      if (e.path().filename() != "weights.safetensors") fs::remove(e.path());
+  }
+  CHECK(versions_seen_new > 0);  // the writer did get to replace the file between kills
+}
