@@ -17,6 +17,7 @@ option(MAIF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" 
 option(MAIF_BUILD_TESTS "Build the doctest suite" ON)
 option(MAIF_BUILD_BENCH "Build the benchmarks" ON)
 option(MAIF_BUILD_NETS "Build the MVAE trainer (nets/) and the codegen" ON)
+option(MAIF_FUZZ "Build the libFuzzer targets of tests/fuzz (target maif_fuzzers; clang only)" OFF)
 
 # Warnings apply to our own targets only (through this interface library), never to system headers.
 add_library(maif_warnings INTERFACE)
@@ -24,6 +25,16 @@ target_compile_options(maif_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL
 
 if(MAIF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# Fuzzing: everything is instrumented for libFuzzer's coverage and checked by ASan + UBSan; only the
+# fuzz targets link libFuzzer's main (tests/fuzz/CMakeLists.txt).
+if(MAIF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MAIF_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -42,8 +53,8 @@ set(MAIF_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 add_subdirectory(kernel)
 add_subdirectory(plant_ode)
+add_subdirectory(nets)  # without MAIF_BUILD_NETS only its maif_atomic_file
 if(MAIF_BUILD_NETS)
-  add_subdirectory(nets)
   add_subdirectory(codegen)
 endif()
 add_subdirectory(app)

@@ -149,11 +149,24 @@ ArmDescription load_arm_urdf(const std::string& path, const ArmLoadOptions& opti
   std::stringstream text;
   text << in.rdbuf();
   if (!in && !in.eof()) fail(path, "cannot be read");
+  return parse_arm_urdf(text.str(), path, options);
+}
 
+ArmDescription parse_arm_urdf(const std::string& xml, const std::string& path, const ArmLoadOptions& options) {
   CapturingOutput capture;
-  console_bridge::useOutputHandler(&capture);
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
-  console_bridge::restorePreviousOutputHandler();
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    // Restores the previous handler however the parser returns.
+    struct Restore {
+      ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+    } restore;
+    console_bridge::useOutputHandler(&capture);
+    try {
+      model = urdf::parseURDF(xml);
+    } catch (const std::exception& e) {  // urdfdom's number parsing throws on some malformed values
+      fail(path, std::string("not a valid URDF (") + e.what() + ")");
+    }
+  }
   if (!model) fail(path, "not a valid URDF" + (capture.last_.empty() ? std::string() : " (" + capture.last_ + ")"));
   const urdf::LinkConstSharedPtr root = model->getRoot();
   if (!root) fail(path, "has no root link");

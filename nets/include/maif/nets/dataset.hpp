@@ -42,4 +42,10 @@ struct Dataset {
 void write_dataset(const std::string& dir, Dataset& d);
 Dataset read_dataset(const std::string& dir);
 
+// The same checks on the four files' contents already in memory (read_dataset reads them and calls
+// this); `dir` names the dataset in error messages.
+Dataset decode_dataset(const std::string& meta_json, const std::vector<std::byte>& q_npy,
+                       const std::vector<std::byte>& qdot_npy, const std::vector<std::byte>& images_npy,
+                       const std::string& dir);
+
 }  // namespace maif::nets

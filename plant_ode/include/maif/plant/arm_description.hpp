@@ -63,6 +63,9 @@ struct ArmLoadOptions {
 // or malformed file, a branching or non-revolute moving chain, non-positive masses or missing limits.
 ArmDescription load_arm_urdf(const std::string& path, const ArmLoadOptions& options = {});
 
+// The same from the URDF's XML text; `path` names it in error messages and in source_path.
+ArmDescription parse_arm_urdf(const std::string& xml, const std::string& path, const ArmLoadOptions& options = {});
+
 // The URDF shipped with the project (data/panda.urdf), located at configure time.
 std::string default_urdf_path();
 
