@@ -224,14 +224,12 @@ struct Plant::Impl {
     sensors.time_s = state.time_s;
   }
 
+  // The motor torque is held over the control period (zero-order hold, as the robot's 1 kHz loop
+  // does); joint damping, the spring and friction act at every ODE step.
   void substep() {
     read_joints();
-    if (cfg.gravity_compensation) model.gravity_torque(state.q, cfg.nominal_gravity, g_comp);
     for (int i = 0; i < n; ++i) {
-      double m = state.tau_command(i) + (cfg.gravity_compensation ? g_comp(i) : 0.0);
-      if (cfg.torque_saturation) m = std::clamp(m, -arm.joints[i].effort, arm.joints[i].effort);
-      motor(i) = m;
-      double t = m - damping(i) * state.qdot(i) - stiffness(i) * (state.q(i) - rest(i));
+      double t = motor(i) - damping(i) * state.qdot(i) - stiffness(i) * (state.q(i) - rest(i));
       if (cfg.sigmoid_friction) t -= cfg.friction.torque(i, state.qdot(i));
       dJointAddHingeTorque(hinges[i], t);
     }
@@ -268,11 +266,21 @@ void Plant::reset(const Eigen::VectorXd& q0) {
   m.noise.reseed(m.cfg.seed);
   m.state.time_s = 0.0;
   m.state.steps = 0;
-  m.state.nonfinite_commands = 0;
+  m.state.nonfinite_commands = m.state.command_rate_limited = m.state.command_saturated = 0;
+  m.state.motor_rate_limited = m.state.motor_saturated = 0;
   m.state.tau_command.setZero();
-  m.state.tau_motor.setZero();
   m.read_joints();
   m.state.q = q0;  // exact, not re-derived through ODE's angle arithmetic
+  // The robot starts holding itself: the motor torque before the first step is the gravity
+  // compensation at q0 (within tau_max), so the first steps do not have to slew up to it.
+  m.motor.setZero();
+  if (m.cfg.gravity_compensation) {
+    m.model.gravity_torque(m.state.q, m.cfg.nominal_gravity, m.g_comp);
+    for (int i = 0; i < m.n; ++i)
+      m.motor(i) = m.cfg.torque_saturation ? std::clamp(m.g_comp(i), -m.arm.joints[i].effort, m.arm.joints[i].effort)
+                                           : m.g_comp(i);
+  }
+  m.state.tau_motor = m.motor;
   m.read_poses();
   m.measure(true);
 }
@@ -281,29 +289,57 @@ const SensorReading& Plant::step(const Eigen::VectorXd& tau_user) {
   Impl& m = *impl_;
   const double max_delta = m.cfg.dtau_max * m.cfg.control_period_s;
   bool nonfinite = tau_user.size() != m.n;
-  // The command is kept within what the motor can deliver on top of the gravity compensation, so the
-  // rate limiter's memory never winds up beyond tau_max (a wound-up command would slew back slowly).
+  bool command_rate = false, command_saturated = false, motor_rate = false, motor_saturated = false;
+  // Two stages, each a rate limit around the previous period's value followed by a clamp to the fixed
+  // interval +-tau_max. A clamp to a fixed interval that holds the previous value never moves a value
+  // further from it, so each stage's output keeps its rate limit exactly. (The plant used to clamp the
+  // command to +-(tau_max - g_comp(q)), an interval that moves with the pose: the recorded command then
+  // changed by up to 1.8x the rate limit per period.)
+  //  1. The command (gravity excluded) is rate-limited as libfranka's limitRate does on the robot's
+  //     side of the torque interface, and kept within +-tau_max, so its memory winds up by at most
+  //     |g_comp| beyond what the motor can deliver (at most ~30 ms to slew back at 1000 N m/s).
+  //  2. The motor torque, command + gravity compensation, is what the joints feel, so the contract
+  //     that protects the hardware is checked there: rate-limited again (this acts only when the
+  //     command is at its rate limit and gravity compensation moves the same way) and saturated.
   if (m.cfg.gravity_compensation) m.model.gravity_torque(m.state.q, m.cfg.nominal_gravity, m.g_comp);
   for (int i = 0; i < m.n; ++i) {
+    const double limit = m.arm.joints[i].effort;
     double t = i < tau_user.size() ? tau_user(i) : 0.0;
     if (!std::isfinite(t)) {
       t = 0.0;
       nonfinite = true;
     }
     if (m.cfg.torque_rate_limit) {
-      const double prev = m.state.tau_command(i);
-      t = std::clamp(t, prev - max_delta, prev + max_delta);
+      const double prev = m.state.tau_command(i), limited = std::clamp(t, prev - max_delta, prev + max_delta);
+      command_rate |= limited != t;
+      t = limited;
     }
     if (m.cfg.torque_saturation) {
-      const double g = m.cfg.gravity_compensation ? m.g_comp(i) : 0.0;
-      const double limit = m.arm.joints[i].effort;
-      t = std::clamp(t, -limit - g, limit - g);
+      const double saturated = std::clamp(t, -limit, limit);
+      command_saturated |= saturated != t;
+      t = saturated;
     }
     m.state.tau_command(i) = t;
+    double motor = t + (m.cfg.gravity_compensation ? m.g_comp(i) : 0.0);
+    if (m.cfg.torque_rate_limit) {
+      const double prev = m.motor(i), limited = std::clamp(motor, prev - max_delta, prev + max_delta);
+      motor_rate |= limited != motor;
+      motor = limited;
+    }
+    if (m.cfg.torque_saturation) {
+      const double saturated = std::clamp(motor, -limit, limit);
+      motor_saturated |= saturated != motor;
+      motor = saturated;
+    }
+    m.motor(i) = motor;
   }
   if (nonfinite) ++m.state.nonfinite_commands;
-  for (int s = 0; s < m.cfg.substeps; ++s) m.substep();
+  m.state.command_rate_limited += command_rate;
+  m.state.command_saturated += command_saturated;
+  m.state.motor_rate_limited += motor_rate;
+  m.state.motor_saturated += motor_saturated;
   m.state.tau_motor = m.motor;
+  for (int s = 0; s < m.cfg.substeps; ++s) m.substep();
   ++m.state.steps;
   m.state.time_s = static_cast<double>(m.state.steps) * m.cfg.control_period_s;
   m.read_joints();

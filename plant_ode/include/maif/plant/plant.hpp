@@ -5,7 +5,9 @@
 // side of libfranka's torque interface, each switchable:
 //   * gravity compensation from the robot's nominal Earth model is added to the user torque
 //     (libfranka semantics: the commanded torque excludes gravity);
-//   * rate limiting of the commanded torque (1000 N m/s) and saturation of the motor torque at tau_max;
+//   * the torque contract, per control period (see step()): the command is made finite, rate-limited
+//     (1000 N m/s, libfranka's limitRate) and kept within +-tau_max; the motor torque, command plus
+//     gravity compensation, is rate-limited again and saturated at tau_max, and held for the period;
 //   * hard joint limits (ODE hinge stops at the URDF limits).
 // Joint physics: motor armature, viscous damping, Gaz et al.'s sigmoid friction, an optional joint spring.
 // Sensors: q, qdot with seeded additive Gaussian noise, an optional constant encoder bias on q, and a
@@ -34,8 +36,8 @@ struct PlantConfig {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};                     // world gravity [m/s^2]
   bool gravity_compensation = true;                             // robot adds g_nominal(q)
   Eigen::Vector3d nominal_gravity{0.0, 0.0, -9.81};             // the robot's own (Earth) model
-  bool torque_saturation = true;                                // |motor torque| <= URDF effort
-  bool torque_rate_limit = true;                                // |d tau_cmd / dt| <= dtau_max
+  bool torque_saturation = true;                                // |command|, |motor torque| <= URDF effort
+  bool torque_rate_limit = true;                                // |d tau / dt| <= dtau_max, command and motor
   double dtau_max = 1000.0;                                     // [N m/s]
   bool joint_limits = true;                                     // ODE stops at the URDF limits
   Eigen::VectorXd damping;                                      // [N m s/rad]; empty = URDF <dynamics>
@@ -66,9 +68,15 @@ struct PlantState {
   std::int64_t steps = 0;
   Eigen::VectorXd q, qdot;                                      // true joint state
   Eigen::VectorXd tau_command;                                  // user torque after NaN guard, rate limit and
-                                                                // saturation to tau_max - g_comp (no wind-up)
-  Eigen::VectorXd tau_motor;                                    // command + gravity comp, after saturation
-  std::int64_t nonfinite_commands = 0;                          // steps whose command had a NaN/Inf entry
+                                                                // saturation at +-tau_max (gravity excluded)
+  Eigen::VectorXd tau_motor;                                    // the motor torque held over the last period:
+                                                                // command + gravity comp, rate-limited, saturated
+  // How often each stage of the contract acted: steps in which it changed at least one joint's torque.
+  std::int64_t nonfinite_commands = 0;                          // command had a NaN/Inf entry (or wrong size)
+  std::int64_t command_rate_limited = 0;                        // command's rate limit
+  std::int64_t command_saturated = 0;                           // command's +-tau_max
+  std::int64_t motor_rate_limited = 0;                          // motor torque's rate limit
+  std::int64_t motor_saturated = 0;                             // motor torque's +-tau_max
 };
 
 class Plant {
@@ -88,6 +96,9 @@ class Plant {
 
   // Applies `tau_user` (gravity excluded) for one control period; non-finite entries are replaced by 0
   // and counted. Returns the sensor reading at the end of the period.
+  // Contract, with the limits switched on, whatever tau_user holds: state().tau_command and
+  // state().tau_motor are finite, within +-tau_max, and each changes by at most dtau_max * period per
+  // step (from 0 and from the gravity compensation at q0 after reset()).
   const SensorReading& step(const Eigen::VectorXd& tau_user);
 
   const SensorReading& sensors() const;
