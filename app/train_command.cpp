@@ -1,13 +1,16 @@
 // maif train --data DIR --out W.safetensors [options]: trains the MVAE on a babbling dataset
 // (nets/include/maif/nets/trainer.hpp) with a progress bar on stderr, a checkpoint after every epoch
-// (--checkpoint, default OUT.checkpoint) and --resume from it.
+// (--checkpoint, default OUT.checkpoint; --checkpoint-every N batches as well) and --resume from it, to
+// the same weight bytes as an uninterrupted run.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "maif/atomic_file.hpp"
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/trainer.hpp"
@@ -49,24 +52,29 @@ void run_train(const TrainOptions& o) {
                    p.samples_per_second, clock_text(p.eta_seconds).c_str());
       std::fflush(stderr);
     };
-  std::unique_ptr<std::ofstream> log;
+  // The log is appended to, one line per epoch; the whole file is rewritten through a temporary name
+  // each time, so a kill never leaves a half line in it.
+  std::string log;
   if (!o.log_json.empty()) {
-    log = std::make_unique<std::ofstream>(o.log_json, std::ios::app);
-    if (!*log) throw std::runtime_error("cannot open " + o.log_json + " for writing");
+    std::ifstream in(o.log_json);
+    log.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!log.empty() && log.back() != '\n') log += '\n';
+    maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);  // fails now, not after an epoch
   }
   cb.on_epoch = [&](const nets::EpochReport& r) {
     std::fprintf(stderr,
                  "\repoch %d: train loss %.5f, validation loss %.5f (image %.5f, joints %.5f), lr %.3g, %.1f s\n",
                  r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
                  r.learning_rate, r.seconds);
-    if (log)
-      *log << nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
-                             {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
-                             {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
-                             {"seconds", r.seconds}}
-                  .dump()
-           << '\n'
-           << std::flush;
+    if (!o.log_json.empty()) {
+      log += nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
+                            {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
+                            {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
+                            {"seconds", r.seconds}}
+                 .dump() +
+             '\n';
+      maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);
+    }
   };
   const nets::TrainResult result = nets::train(data, s, cb);
   nets::save_model(o.out, result.trained);
@@ -109,7 +117,12 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::Range(0.001, 0.9));
   cmd->add_option("--seed", s.seed, "seed of initialisation, shuffling and noise")->capture_default_str();
   cmd->add_option("--checkpoint", o->checkpoint, "checkpoint path (default OUT.checkpoint)");
-  cmd->add_flag("--resume", s.resume, "continue from the checkpoint if it exists");
+  cmd->add_option("--checkpoint-every", s.checkpoint_every_batches,
+                  "also write the checkpoint every N batches within an epoch (0: at epoch ends only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000000));
+  cmd->add_flag("--resume", s.resume, "continue from the checkpoint if it exists (a killed run ends with the "
+                                      "same weights as an uninterrupted one)");
   cmd->add_option("--log-json", o->log_json, "append one JSON line per epoch to this file");
   cmd->add_flag("--quiet", o->quiet, "no progress bar");
   cmd->callback([o] { run_train(*o); });

@@ -1,7 +1,8 @@
 #include "maif/nets/model_io.hpp"
 
+#include <cmath>
 #include <cstring>
-#include <filesystem>
+#include <limits>
 #include <set>
 
 namespace maif::nets {
@@ -96,6 +97,19 @@ float number(const SafetensorsFile& f, const std::string& key, const std::string
   const nlohmann::json j = parse_meta(f, key, where);
   if (!j.is_number()) throw SafetensorsError(where + "metadata '" + key + "' is not a number");
   return static_cast<float>(j.get<double>());
+}
+
+// A non-negative decimal integer <= max, digits only (std::stoll would take "-1", " 7" or "7abc").
+std::int64_t count(const SafetensorsFile& f, const std::string& key, const std::string& where, std::int64_t max) {
+  const std::string& text = meta(f, key, where);
+  std::int64_t v = 0;
+  bool ok = !text.empty() && text.size() <= 18;
+  for (char ch : text) {
+    ok = ok && ch >= '0' && ch <= '9';
+    if (ok) v = 10 * v + (ch - '0');
+  }
+  if (!ok || v > max) throw SafetensorsError(where + "metadata '" + key + "' is not a non-negative integer: '" + text + "'");
+  return v;
 }
 
 std::string json_array(const std::array<float, 7>& a) {
@@ -193,6 +207,13 @@ SafetensorsFile to_safetensors(const Checkpoint& c) {
   put_parameters(f, c.trained.model.arch, c.adam.v, "adam.v.");
   f.metadata["adam_steps"] = std::to_string(c.adam.steps);
   f.metadata["epochs_done"] = std::to_string(c.epochs_done);
+  if (c.batches_done > 0) {
+    f.metadata["batches_done"] = std::to_string(c.batches_done);
+    f.metadata["epoch_sums"] = nlohmann::json{{"image", c.epoch_sums.image}, {"joint", c.epoch_sums.joint},
+                                              {"kl", c.epoch_sums.kl},       {"samples", c.epoch_sums.samples},
+                                              {"running", c.running_loss}}
+                                   .dump();
+  }
   return f;
 }
 
@@ -202,15 +223,26 @@ TrainedModel model_from_safetensors(const SafetensorsFile& f, const std::string&
 
 Checkpoint checkpoint_from_safetensors(const SafetensorsFile& f, const std::string& what, const Architecture* arch) {
   const std::string where = "checkpoint " + what + ": ";
-  Checkpoint c{read_model(f, what, true, arch), {}, 0};
+  Checkpoint c{read_model(f, what, true, arch), {}, 0, 0, {}, 0};
   c.adam = make_adam_state(c.trained.model);
   take_parameters(f, c.trained.model.arch, c.adam.m, "adam.m.", where);
   take_parameters(f, c.trained.model.arch, c.adam.v, "adam.v.", where);
-  try {
-    c.adam.steps = std::stoll(meta(f, "adam_steps", where));
-    c.epochs_done = std::stoi(meta(f, "epochs_done", where));
-  } catch (const std::logic_error&) {
-    throw SafetensorsError(where + "adam_steps / epochs_done are not integers");
+  c.adam.steps = count(f, "adam_steps", where, std::numeric_limits<std::int64_t>::max());
+  c.epochs_done = static_cast<int>(count(f, "epochs_done", where, std::numeric_limits<int>::max()));
+  if (f.metadata.count("batches_done")) {
+    c.batches_done = static_cast<std::size_t>(count(f, "batches_done", where, std::numeric_limits<std::int64_t>::max()));
+    const nlohmann::json s = parse_meta(f, "epoch_sums", where);
+    auto field = [&](const char* key) {
+      if (!s.is_object() || !s.contains(key) || !s[key].is_number() || !std::isfinite(s[key].get<double>()))
+        throw SafetensorsError(where + "metadata 'epoch_sums' needs finite numbers image, joint, kl, samples, running");
+      return s[key].get<double>();
+    };
+    c.epoch_sums.image = field("image");
+    c.epoch_sums.joint = field("joint");
+    c.epoch_sums.kl = field("kl");
+    c.running_loss = field("running");
+    if (!s["samples"].is_number_unsigned()) throw SafetensorsError(where + "metadata 'epoch_sums' samples is not a count");
+    c.epoch_sums.samples = s["samples"].get<std::size_t>();
   }
   return c;
 }
@@ -220,14 +252,7 @@ TrainedModel load_model(const std::string& path, const Architecture* arch) {
   return model_from_safetensors(read_safetensors(path), path, arch);
 }
 
-void save_checkpoint(const std::string& path, const Checkpoint& c) {
-  // Write then rename, so an interrupted save never leaves a half-written checkpoint behind.
-  const std::string tmp = path + ".partial";
-  write_safetensors(tmp, to_safetensors(c));
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw SafetensorsError("checkpoint: cannot rename " + tmp + " to " + path + ": " + ec.message());
-}
+void save_checkpoint(const std::string& path, const Checkpoint& c) { write_safetensors(path, to_safetensors(c)); }
 
 Checkpoint load_checkpoint(const std::string& path, const Architecture* arch) {
   return checkpoint_from_safetensors(read_safetensors(path), path, arch);

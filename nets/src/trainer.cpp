@@ -32,6 +32,8 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
   if (!(s.loss.joint_input_noise_fraction >= 0 && s.loss.joint_input_noise_fraction <= 1))
     fail("joint input noise fraction must be in [0, 1]");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
+  if (s.checkpoint_every_batches < 0) fail("checkpoint interval must be >= 0 batches");
+  if (s.checkpoint_every_batches > 0 && s.checkpoint_path.empty()) fail("checkpoint interval needs a checkpoint path");
   if (samples < 4) fail("dataset has " + std::to_string(samples) + " samples, need at least 4");
 }
 
@@ -227,10 +229,11 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
 
   Checkpoint state{TrainedModel{make_mvae<float>(arch, s.seed), compute_normalisation(data, split.train),
                                 data.sha256, {}},
-                   {}, 0};
+                   {}, 0, 0, {}, 0};
   state.adam = make_adam_state(state.trained.model);
   // The image decoder predicts intensities: start its output at the training images' mean.
   state.trained.model.dec_v.layers.back().bias.setConstant(state.trained.normalisation.image_mean);
+  state.trained.training = settings_to_json(s);  // what a checkpoint within the first epoch is checked by
   if (s.resume && std::filesystem::exists(s.checkpoint_path)) {
     state = load_checkpoint(s.checkpoint_path, &arch);
     // A resumed run must continue the same run: every setting but the epoch count must agree.
@@ -264,8 +267,12 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
   using clock = std::chrono::steady_clock;
   const auto run_start = clock::now();
   std::size_t batches_run = 0;
-  const std::size_t batches_total = batches * static_cast<std::size_t>(s.epochs - std::min(s.epochs, state.epochs_done));
+  const std::size_t batches_total = batches * static_cast<std::size_t>(s.epochs - std::min(s.epochs, state.epochs_done)) -
+                                    (state.epochs_done < s.epochs ? state.batches_done : 0);
 
+  if (state.batches_done >= batches)
+    throw std::invalid_argument("train: checkpoint " + s.checkpoint_path + " is at batch " +
+                                std::to_string(state.batches_done) + " of an epoch of " + std::to_string(batches));
   for (int epoch = state.epochs_done; epoch < s.epochs; ++epoch) {
     const auto epoch_start = clock::now();
     std::vector<std::size_t> order = split.train;
@@ -273,9 +280,11 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
     for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
     const double lr = scheduled_learning_rate(s.adam, epoch);
     const std::uint64_t loss_seed = mix_key(s.seed, loss_stream, static_cast<std::uint64_t>(epoch));
-    LossSums epoch_sums;
-    double running_total = 0;
-    for (std::size_t b = 0; b < batches; ++b) {
+    // A checkpoint from the middle of this epoch: its batches are done, their losses summed.
+    const std::size_t first_batch = epoch == state.epochs_done ? state.batches_done : 0;
+    LossSums epoch_sums = first_batch ? state.epoch_sums : LossSums{};
+    double running_total = first_batch ? state.running_loss : 0;
+    for (std::size_t b = first_batch; b < batches; ++b) {
       const std::size_t begin = b * batch, count = std::min(batch, order.size() - begin);
       for (auto& g : thread_grads) zero(g);
       const LossSums sums = batch_loss(pool, s.threads, state.trained.model, data, state.trained.normalisation,
@@ -286,6 +295,13 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
       epoch_sums += sums;
       running_total += loss_means(sums, arch, s.loss.kl_weight).total;
       ++batches_run;
+      const auto every = static_cast<std::size_t>(s.checkpoint_every_batches);
+      if (every > 0 && (b + 1) % every == 0 && b + 1 < batches) {
+        state.batches_done = b + 1;
+        state.epoch_sums = epoch_sums;
+        state.running_loss = running_total;
+        save_checkpoint(s.checkpoint_path, state);
+      }
       if (callbacks.on_batch) {
         const double elapsed = std::chrono::duration<double>(clock::now() - run_start).count();
         TrainProgress p{epoch, s.epochs, b + 1, batches, running_total / static_cast<double>(b + 1),
@@ -298,6 +314,9 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
                        evaluate_loss(state.trained, data, split.validation, s.threads), 0};
     report.seconds = std::chrono::duration<double>(clock::now() - epoch_start).count();
     state.epochs_done = epoch + 1;
+    state.batches_done = 0;
+    state.epoch_sums = {};
+    state.running_loss = 0;
     nlohmann::json info = settings_to_json(s);
     info["epochs_done"] = state.epochs_done;
     info["train_loss"] = report.train.total;

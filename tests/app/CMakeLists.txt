@@ -1,4 +1,4 @@
-maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp)
+maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp)
 maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp)
 add_dependencies(test_reaching maif)
 target_compile_definitions(test_reaching PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")

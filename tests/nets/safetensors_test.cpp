@@ -172,7 +172,7 @@ TEST_CASE("a trained model round-trips through safetensors and is checked agains
 
 TEST_CASE("a checkpoint carries the optimiser state") {
   const Architecture arch = test::tiny_architecture();
-  Checkpoint c{TrainedModel{make_mvae<float>(arch, 1), {}, "d", {}}, {}, 4};
+  Checkpoint c{TrainedModel{make_mvae<float>(arch, 1), {}, "d", {}}, {}, 4, 0, {}, 0};
   c.trained.normalisation.sigma_v.assign(arch.image_size(), 0.01f);
   c.adam = make_adam_state(c.trained.model);
   c.adam.steps = 123;

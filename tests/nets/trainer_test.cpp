@@ -140,6 +140,42 @@ TEST_CASE("same seed and thread count give the same weight bytes; resume equals 
                        doctest::Contains("setting 'batch_size' was 16, now 8"), std::invalid_argument);
 }
 
+TEST_CASE("a run stopped mid-epoch resumes from its batch checkpoint to the same weight bytes") {
+  const TrainSettings s = tiny_settings();  // 800 training samples, batch 16: 50 batches per epoch
+  const TrainResult whole = train(toy_data(), s);
+  const auto uninterrupted = bytes_of(whole.trained);
+  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "resume_mid_epoch";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TrainSettings run = s;
+  run.checkpoint_path = (dir / "ckpt.safetensors").string();
+  run.checkpoint_every_batches = 7;
+  // Stops the run (as a kill would) after batch 31 of epoch 2; the last checkpoint is after batch 28.
+  struct Stop {};
+  TrainCallbacks stop_at;
+  stop_at.on_batch = [](const TrainProgress& p) {
+    if (p.epoch == 1 && p.batch == 31) throw Stop{};
+  };
+  CHECK_THROWS_AS(train(toy_data(), run, stop_at), Stop);
+  const Checkpoint c = load_checkpoint(run.checkpoint_path, &run.architecture);
+  CHECK(c.epochs_done == 1);
+  CHECK(c.batches_done == 28);
+  CHECK(c.epoch_sums.samples == 28 * 16);
+  CHECK(c.adam.steps == 50 + 28);
+  CHECK_FALSE(fs::exists(run.checkpoint_path + ".partial"));
+
+  run.resume = true;
+  run.checkpoint_every_batches = 20;  // the interval is not a setting of the run: it may change
+  const TrainResult resumed = train(toy_data(), run);
+  REQUIRE(resumed.epochs.size() == 2);
+  CHECK(resumed.epochs[0].epoch == 1);
+  CHECK(bytes_of(resumed.trained) == uninterrupted);
+  // The resumed epoch's report sums all its batches, those before the stop included.
+  CHECK(resumed.epochs[0].train.total == whole.epochs[1].train.total);
+  for (const auto& entry : fs::directory_iterator(dir))  // no temporary file left behind
+    CHECK(entry.path().filename() == "ckpt.safetensors");
+}
+
 TEST_CASE("bad settings and mismatched data are rejected") {
   TrainSettings s = tiny_settings();
   s.epochs = 0;

@@ -9,7 +9,10 @@
 //             image_output = "intensity" (dec_v predicts [0,1] intensities), joint_output =
 //             "normalised" (dec_q predicts (q - q_mean) / q_std), dataset_sha256, training = JSON.
 // A checkpoint is the same file plus the optimiser state: "adam.m.<tensor>", "adam.v.<tensor>" and
-// metadata adam_steps, epochs_done.
+// metadata adam_steps, epochs_done (non-negative decimal integers) and, for a checkpoint written in the
+// middle of an epoch, batches_done (batches of epoch epochs_done already trained) and epoch_sums (JSON:
+// that epoch's loss sums so far, {"image", "joint", "kl", "samples", "running"}). A checkpoint without
+// batches_done is at an epoch boundary (the format before mid-epoch checkpoints).
 // Numbers in metadata are printed with 17 significant digits, so the float values round-trip exactly.
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -44,6 +47,9 @@ struct Checkpoint {
   TrainedModel trained;
   AdamState<float> adam;
   int epochs_done = 0;
+  std::size_t batches_done = 0;  // of epoch `epochs_done`; 0 at an epoch boundary
+  LossSums epoch_sums;           // loss sums of those batches (the epoch's report needs them)
+  double running_loss = 0;       // sum of those batches' mean total losses (the progress display's)
 };
 
 SafetensorsFile to_safetensors(const TrainedModel& m);

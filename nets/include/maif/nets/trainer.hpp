@@ -2,7 +2,8 @@
 // Training the MVAE on a babbling dataset: a fixed train/validation split (the last
 // validation_fraction of the samples, in recording order, is held out: babbling frames next to each
 // other are near-duplicates, so a random split would leak), per-epoch shuffling, mini-batch Adam with
-// StepLR, validation loss each epoch, a checkpoint after each epoch and resume from it.
+// StepLR, validation loss each epoch, a checkpoint after each epoch (and every N batches) and resume
+// from it: a resumed run ends with the same weight bytes as an uninterrupted one with the same settings.
 //
 // Threads: each mini-batch is cut into `threads` contiguous shares; every thread computes its share's
 // gradients into its own buffer and the buffers are summed in thread order. Every random draw is
@@ -30,6 +31,10 @@ struct TrainSettings {
   double validation_fraction = 0.1;
   std::uint64_t seed = 1;
   std::string checkpoint_path;  // empty: no checkpoints; else written after every epoch
+  // Also a checkpoint after every N batches within an epoch (0: at epoch ends only). Counted in batches
+  // rather than epochs because an epoch of the full dataset is minutes long: with epochs the finest
+  // setting is the one that exists already. Does not change the results, so a resume may change it.
+  int checkpoint_every_batches = 0;
   bool resume = false;          // continue from checkpoint_path if it exists
 };
 
