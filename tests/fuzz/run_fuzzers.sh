@@ -13,6 +13,7 @@ targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(safetensors npy dataset urdf cli)
 work="$bin/work"
 mkdir -p "$work"
+export LSAN_OPTIONS="suppressions=$top/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 run_one() {  # run_one TARGET
   local t=$1
   rm -rf "$work/$t"

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -66,4 +68,23 @@ TEST_CASE("bad robot descriptions give one-line errors") {
   CHECK(error_of(write_temp("nolimit", no_limit)).find("continuous") != std::string::npos);
   for (const std::string& e : {error_of("/nonexistent/panda.urdf"), error_of(write_temp("garbage", "<<<"))})
     CHECK(e.find('\n') == std::string::npos);
+}
+
+TEST_CASE("fuzz_urdf regressions: a kinematic loop is a one-line error, not a crash") {
+  // The shipped Panda with joint1's parent changed from link0 to link5 (found by fuzz_urdf): the
+  // joints form a loop and there is no root link.
+  std::ifstream in(default_urdf_path());
+  std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "<parent link=\"link0\"/>", to = "<parent link=\"link5\"/>";
+  const auto at = panda.find(from);
+  REQUIRE(at != std::string::npos);
+  panda.replace(at, from.size(), to);
+  std::string error;
+  try {
+    parse_arm_urdf(panda, "loop.urdf");
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  CHECK(error.rfind("URDF 'loop.urdf': ", 0) == 0);
+  CHECK(error.find('\n') == std::string::npos);
 }
