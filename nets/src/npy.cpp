@@ -115,8 +115,20 @@ NpyHeader parse_npy(const std::vector<std::byte>& file, const std::string& what)
     ++p;
   }
   const std::size_t data_start = header_start + header_len;
+  // The element count, checked against the file before it can wrap around: a shape such as
+  // (2**32, 2**32) must not pass as 0 elements (found by fuzz_npy).
+  const std::size_t available = file.size() - data_start;
+  bool empty = false;
+  for (std::int64_t d : a.shape) empty |= d == 0;
   std::size_t count = 1;
-  for (std::int64_t d : a.shape) count *= static_cast<std::size_t>(d);
+  for (std::int64_t d : a.shape) {
+    const auto dim = static_cast<std::size_t>(d);
+    if (!empty && count > available / element_bytes(a.type) / dim)
+      throw NpyError(what + ": npy shape holds more elements than the file's " + std::to_string(available) +
+                     " data bytes (truncated)");
+    count *= empty ? 1 : dim;
+  }
+  if (empty) count = 0;
   const std::size_t expected = count * element_bytes(a.type);
   if (file.size() - data_start != expected)
     throw NpyError(what + ": npy data is " + std::to_string(file.size() - data_start) + " bytes, shape needs " +

@@ -139,6 +139,37 @@ void for_each_fixed_descendant(const std::string& path, const urdf::Link& link, 
   }
 }
 
+bool finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
+
+// urdfdom parses numbers without range checks, so a description can hold NaN, Inf or negative sizes
+// that the plant and camera would turn into NaN poses (fuzz_urdf found a negative sphere radius).
+void validate(const std::string& path, const ArmDescription& arm) {
+  auto shape_ok = [](const Shape& s) {
+    if (!finite(s.origin) || !std::isfinite(s.luminance)) return false;
+    switch (s.kind) {
+      case Shape::Kind::cylinder: return std::isfinite(s.radius) && s.radius > 0 && std::isfinite(s.length) && s.length > 0;
+      case Shape::Kind::sphere: return std::isfinite(s.radius) && s.radius > 0;
+      case Shape::Kind::box: return s.size.allFinite() && (s.size.array() > 0).all();
+    }
+    return false;
+  };
+  for (const LinkBody& b : arm.links) {
+    if (!b.com.allFinite() || !b.inertia.allFinite()) fail(path, "link '" + b.name + "' has a non-finite inertial");
+    for (const auto* shapes : {&b.visuals, &b.collisions})
+      for (const Shape& s : *shapes)
+        if (!shape_ok(s)) fail(path, "link '" + b.name + "' has a shape with a non-finite or non-positive size or pose");
+  }
+  for (const RevoluteJoint& j : arm.joints) {
+    if (!finite(j.origin) || !j.axis.allFinite()) fail(path, "joint '" + j.name + "' has a non-finite origin or axis");
+    if (!std::isfinite(j.lower) || !std::isfinite(j.upper)) fail(path, "joint '" + j.name + "' has a non-finite limit");
+    if (!std::isfinite(j.effort)) fail(path, "joint '" + j.name + "' has a non-finite effort limit");
+    if (!(std::isfinite(j.velocity) && j.velocity >= 0)) fail(path, "joint '" + j.name + "' has an invalid velocity limit");
+    if (!(std::isfinite(j.damping) && j.damping >= 0 && std::isfinite(j.friction) && j.friction >= 0))
+      fail(path, "joint '" + j.name + "' has negative or non-finite damping or friction");
+  }
+  if (!finite(arm.flange_in_last)) fail(path, "the flange frame is not finite");
+}
+
 }  // namespace
 
 std::string default_urdf_path() { return MAIF_DEFAULT_URDF; }
@@ -202,7 +233,7 @@ ArmDescription parse_arm_urdf(const std::string& xml, const std::string& path, c
     rj.name = next->name;
     rj.origin = to_isometry(next->parent_to_joint_origin_transform);
     rj.axis = Eigen::Vector3d(next->axis.x, next->axis.y, next->axis.z);
-    if (!(rj.axis.norm() > 0.5)) fail(path, "joint '" + next->name + "' has no axis");
+    if (!rj.axis.allFinite() || !(rj.axis.norm() > 0.5)) fail(path, "joint '" + next->name + "' has no axis");
     rj.axis.normalize();
     if (next->type == urdf::Joint::REVOLUTE) {
       if (!next->limits) fail(path, "joint '" + next->name + "' has no <limit>");
@@ -246,6 +277,7 @@ ArmDescription parse_arm_urdf(const std::string& xml, const std::string& path, c
     for (const auto& [l, p] : below) merge_into(arm.links.back(), to_body(path, *l), p);
     arm.hand_attached = !below.empty();
   }
+  validate(path, arm);
   return arm;
 }
 

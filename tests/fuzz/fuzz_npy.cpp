@@ -20,9 +20,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   // The element count without wrap-around: a shape whose product overflows must have been rejected.
-  unsigned __int128 count = 1;
+  bool empty = false;
   for (std::int64_t d : a.shape) {
     FUZZ_REQUIRE(d >= 0);
+    empty |= d == 0;
+  }
+  unsigned __int128 count = empty ? 0 : 1;
+  for (std::int64_t d : a.shape) {
+    if (empty) break;
     count *= static_cast<unsigned __int128>(d);
     FUZZ_REQUIRE(count <= std::numeric_limits<std::size_t>::max());
   }

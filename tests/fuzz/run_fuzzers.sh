@@ -18,8 +18,12 @@ run_one() {  # run_one TARGET
   local t=$1
   rm -rf "$work/$t"
   mkdir -p "$work/$t"
+  local start=$SECONDS
   "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$work/crash-$t-" "$work/$t" "$top/tests/fuzz/corpus/$t" >"$work/$t.log" 2>&1
+  local rc=$?
+  echo $((SECONDS - start)) >"$work/$t.seconds"
+  return $rc
 }
 pids=() names=()
 for t in "${targets[@]}"; do
@@ -32,7 +36,7 @@ failed=0
 for t in "${targets[@]}"; do
   rc=$(cat "$work/$t.rc")
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/$t.log" | tail -1)
-  echo "fuzz_$t: ${seconds} s, ${execs:-?} executions, exit $rc"
+  echo "fuzz_$t: $(cat "$work/$t.seconds") s, ${execs:-?} executions, exit $rc"
   if [ "$rc" != 0 ]; then
     failed=1
     tail -n 40 "$work/$t.log"

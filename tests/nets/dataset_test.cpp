@@ -163,3 +163,23 @@ TEST_CASE("corrupt datasets are rejected with clear errors") {
   fs::remove(dir / "qdot.npy");
   CHECK(contains(dataset_error(dir), "cannot open"));
 }
+
+TEST_CASE("fuzz_npy regressions: a shape whose element count wraps around 2**64 is rejected") {
+  // (2**32, 2**32) float32 elements multiplied to 0 in size_t and passed as an empty array.
+  const std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (4294967296, 4294967296), }";
+  std::string text = std::string("\x93NUMPY\x01\x00", 8);
+  text += static_cast<char>(header.size() + 1);
+  text += '\0';
+  text += header + "\n";
+  const auto* p = reinterpret_cast<const std::byte*>(text.data());
+  const std::vector<std::byte> file(p, p + text.size());
+  CHECK_THROWS_WITH_AS(decode_npy(file, "wrap.npy"), doctest::Contains("more elements than the file"), NpyError);
+  // A zero dimension still makes an empty array, whatever the other dimensions are.
+  const std::string empty_header = "{'descr': '<f4', 'fortran_order': False, 'shape': (999999999999999, 0), }";
+  std::string empty = std::string("\x93NUMPY\x01\x00", 8);
+  empty += static_cast<char>(empty_header.size() + 1);
+  empty += '\0';
+  empty += empty_header + "\n";
+  const auto* q = reinterpret_cast<const std::byte*>(empty.data());
+  CHECK(decode_npy(std::vector<std::byte>(q, q + empty.size()), "empty.npy").data.empty());
+}

@@ -88,3 +88,33 @@ TEST_CASE("fuzz_urdf regressions: a kinematic loop is a one-line error, not a cr
   CHECK(error.rfind("URDF 'loop.urdf': ", 0) == 0);
   CHECK(error.find('\n') == std::string::npos);
 }
+
+TEST_CASE("fuzz_urdf regressions: a negative or zero shape size is a one-line error") {
+  std::ifstream in(default_urdf_path());
+  const std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto error_with = [&](const std::string& from, const std::string& to) {
+    std::string text = panda;
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    try {
+      parse_arm_urdf(text, "bad.urdf");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const auto first_radius = panda.find("radius=\"");
+  REQUIRE(first_radius != std::string::npos);
+  const std::string radius = panda.substr(first_radius, panda.find('"', first_radius + 8) + 1 - first_radius);
+  for (const char* bad : {"radius=\"-.055\"", "radius=\"0\""}) {
+    const std::string e = error_with(radius, bad);
+    CAPTURE(bad);
+    CHECK(e.find("non-positive size") != std::string::npos);
+    CHECK(e.find('\n') == std::string::npos);
+  }
+  // urdfdom itself rejects numbers such as "inf" or "nan"; either way the error is one line.
+  const std::string e = error_with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 inf\"/>");
+  CHECK(e.rfind("URDF 'bad.urdf': ", 0) == 0);
+  CHECK(e.find('\n') == std::string::npos);
+}
