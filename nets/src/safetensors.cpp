@@ -40,7 +40,7 @@ std::vector<std::byte> encode_safetensors(const SafetensorsFile& file) {
   std::memcpy(out.data() + 8, text.data(), text.size());
   std::byte* buffer = out.data() + 8 + text.size();
   for (const auto& [name, t] : file.tensors) {
-    std::memcpy(buffer, t.values.data(), 4 * t.values.size());
+    if (!t.values.empty()) std::memcpy(buffer, t.values.data(), 4 * t.values.size());  // data() may be null
     buffer += 4 * t.values.size();
   }
   return out;

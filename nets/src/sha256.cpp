@@ -49,6 +49,7 @@ void Sha256::compress(const std::uint8_t* block) {
 void Sha256::update(std::span<const std::byte> data) {
   const auto* p = reinterpret_cast<const std::uint8_t*>(data.data());
   std::size_t n = data.size();
+  if (n == 0) return;  // an empty span's data() may be null, which memcpy must not get
   total_bytes_ += n;
   if (buffered_ > 0) {
     const std::size_t take = std::min(n, 64 - buffered_);

@@ -61,6 +61,10 @@ TEST_CASE("SHA-256 matches the FIPS 180-4 test vectors") {
     left -= n;
   }
   CHECK(h.finish_hex() == "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+  // fuzz_dataset regression: an empty vector (data() == nullptr) reached memcpy (UBSan: null argument).
+  Sha256 e;
+  e.update(std::vector<std::byte>{});
+  CHECK(e.finish_hex() == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
 }
 
 TEST_CASE(".npy files have numpy's layout") {

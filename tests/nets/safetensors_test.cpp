@@ -186,3 +186,13 @@ TEST_CASE("a checkpoint carries the optimiser state") {
   // A weights file does not accept optimiser tensors.
   CHECK_THROWS_AS(model_from_safetensors(f, "c", &arch), SafetensorsError);
 }
+
+TEST_CASE("fuzz_safetensors regression: a zero-element tensor round-trips (no memcpy from a null pointer)") {
+  SafetensorsFile f;
+  f.tensors["empty"] = Tensor{{0, 3}, {}};
+  f.tensors["x"] = Tensor{{2}, {1.5f, -2.0f}};
+  const SafetensorsFile back = decode_safetensors(encode_safetensors(f), "empty");
+  CHECK(back.tensors.at("empty").shape == std::vector<std::int64_t>{0, 3});
+  CHECK(back.tensors.at("empty").values.empty());
+  CHECK(back.tensors.at("x").values == f.tensors.at("x").values);
+}
