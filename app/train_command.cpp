@@ -1,14 +1,18 @@
 // maif train --data DIR --out W.safetensors [options]: trains the MVAE on a babbling dataset
 // (nets/include/maif/nets/trainer.hpp) with a progress bar on stderr, a checkpoint after every epoch
-// (--checkpoint, default OUT.checkpoint) and --resume from it.
+// (--checkpoint, default OUT.checkpoint; --checkpoint-every N batches as well) and --resume from it, to
+// the same weight bytes as an uninterrupted run.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <stdexcept>
+#include <sstream>
 #include <string>
 
+#include "maif/atomic_file.hpp"
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/trainer.hpp"
@@ -58,15 +62,13 @@ void write_loss_curves(const std::string& dir, const std::vector<LossRow>& rows)
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   const fs::path csv = fs::path(dir) / "loss.csv";
-  {
-    std::ofstream out(csv);
-    out << "epoch,train,validation,validation_image,validation_joints,learning_rate\n";
-    out.precision(9);
-    for (const LossRow& r : rows)
-      out << r.epoch << ',' << r.train << ',' << r.validation << ',' << r.validation_image << ','
-          << r.validation_joints << ',' << r.learning_rate << '\n';
-    if (!out) throw std::runtime_error("cannot write " + csv.string());
-  }
+  std::ostringstream out;
+  out << "epoch,train,validation,validation_image,validation_joints,learning_rate\n";
+  out.precision(9);
+  for (const LossRow& r : rows)
+    out << r.epoch << ',' << r.train << ',' << r.validation << ',' << r.validation_image << ','
+        << r.validation_joints << ',' << r.learning_rate << '\n';
+  maif::write_file_atomically(csv.string(), out.str(), maif::FileSync::rename_only);
   write_line_plot({csv, dir, "loss_curves", "MVAE training loss", "epoch", "loss (mean per element)", "epoch",
                    {"train", "validation", "validation_image", "validation_joints"}, true});
 }
@@ -92,10 +94,14 @@ void run_train(const TrainOptions& o) {
                    p.samples_per_second, clock_text(p.eta_seconds).c_str());
       std::fflush(stderr);
     };
-  std::unique_ptr<std::ofstream> log;
+  // The log is appended to, one line per epoch; the whole file is rewritten through a temporary name
+  // each time, so a kill never leaves a half line in it.
+  std::string log;
   if (!o.log_json.empty()) {
-    log = std::make_unique<std::ofstream>(o.log_json, std::ios::app);
-    if (!*log) throw std::runtime_error("cannot open " + o.log_json + " for writing");
+    std::ifstream in(o.log_json);
+    log.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!log.empty() && log.back() != '\n') log += '\n';
+    maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);  // fails now, not after an epoch
   }
   // The loss curves are redrawn after every epoch from all epochs so far (this run's; after a resume
   // the earlier epochs come from the --log-json file if it is given, else they are missing).
@@ -111,14 +117,15 @@ void run_train(const TrainOptions& o) {
                  "\repoch %d: train loss %.5f, validation loss %.5f (image %.5f, joints %.5f), lr %.3g, %.1f s\n",
                  r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
                  r.learning_rate, r.seconds);
-    if (log)
-      *log << nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
-                             {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
-                             {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
-                             {"seconds", r.seconds}}
-                  .dump()
-           << '\n'
-           << std::flush;
+    if (!o.log_json.empty()) {
+      log += nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
+                            {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
+                            {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
+                            {"seconds", r.seconds}}
+                 .dump() +
+             '\n';
+      maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);
+    }
     draw_curves();
   };
   const nets::TrainResult result = nets::train(data, s, cb);
@@ -165,7 +172,12 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--checkpoint", o->checkpoint, "checkpoint path (default OUT.checkpoint)");
   cmd->add_option("--loss-curves", o->loss_curves,
                   "directory for loss.csv and the loss curves (loss_curves.png/.svg), redrawn after every epoch");
-  cmd->add_flag("--resume", s.resume, "continue from the checkpoint if it exists");
+  cmd->add_option("--checkpoint-every", s.checkpoint_every_batches,
+                  "also write the checkpoint every N batches within an epoch (0: at epoch ends only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000000));
+  cmd->add_flag("--resume", s.resume, "continue from the checkpoint if it exists (a killed run ends with the "
+                                      "same weights as an uninterrupted one)");
   cmd->add_option("--log-json", o->log_json, "append one JSON line per epoch to this file");
   cmd->add_flag("--quiet", o->quiet, "no progress bar");
   cmd->callback([o] { run_train(*o); });

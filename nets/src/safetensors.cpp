@@ -1,5 +1,7 @@
 #include "maif/nets/safetensors.hpp"
 
+#include "maif/atomic_file.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -38,7 +40,7 @@ std::vector<std::byte> encode_safetensors(const SafetensorsFile& file) {
   std::memcpy(out.data() + 8, text.data(), text.size());
   std::byte* buffer = out.data() + 8 + text.size();
   for (const auto& [name, t] : file.tensors) {
-    std::memcpy(buffer, t.values.data(), 4 * t.values.size());
+    if (!t.values.empty()) std::memcpy(buffer, t.values.data(), 4 * t.values.size());  // data() may be null
     buffer += 4 * t.values.size();
   }
   return out;
@@ -46,10 +48,11 @@ std::vector<std::byte> encode_safetensors(const SafetensorsFile& file) {
 
 void write_safetensors(const std::string& path, const SafetensorsFile& file) {
   const std::vector<std::byte> bytes = encode_safetensors(file);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw SafetensorsError("safetensors: cannot open " + path + " for writing");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out) throw SafetensorsError("safetensors: error writing " + path);
+  try {
+    write_file_atomically(path, bytes);
+  } catch (const FileWriteError& e) {
+    throw SafetensorsError(std::string("safetensors: ") + e.what());
+  }
 }
 
 SafetensorsFile decode_safetensors(const std::vector<std::byte>& bytes, const std::string& what) {

@@ -172,7 +172,7 @@ TEST_CASE("a trained model round-trips through safetensors and is checked agains
 
 TEST_CASE("a checkpoint carries the optimiser state") {
   const Architecture arch = test::tiny_architecture();
-  Checkpoint c{TrainedModel{make_mvae<float>(arch, 1), {}, "d", {}}, {}, 4};
+  Checkpoint c{TrainedModel{make_mvae<float>(arch, 1), {}, "d", {}}, {}, 4, 0, {}, 0};
   c.trained.normalisation.sigma_v.assign(arch.image_size(), 0.01f);
   c.adam = make_adam_state(c.trained.model);
   c.adam.steps = 123;
@@ -185,4 +185,14 @@ TEST_CASE("a checkpoint carries the optimiser state") {
   CHECK(encode_safetensors(to_safetensors(back)) == encode_safetensors(f));
   // A weights file does not accept optimiser tensors.
   CHECK_THROWS_AS(model_from_safetensors(f, "c", &arch), SafetensorsError);
+}
+
+TEST_CASE("fuzz_safetensors regression: a zero-element tensor round-trips (no memcpy from a null pointer)") {
+  SafetensorsFile f;
+  f.tensors["empty"] = Tensor{{0, 3}, {}};
+  f.tensors["x"] = Tensor{{2}, {1.5f, -2.0f}};
+  const SafetensorsFile back = decode_safetensors(encode_safetensors(f), "empty");
+  CHECK(back.tensors.at("empty").shape == std::vector<std::int64_t>{0, 3});
+  CHECK(back.tensors.at("empty").values.empty());
+  CHECK(back.tensors.at("x").values == f.tensors.at("x").values);
 }

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -66,4 +68,53 @@ TEST_CASE("bad robot descriptions give one-line errors") {
   CHECK(error_of(write_temp("nolimit", no_limit)).find("continuous") != std::string::npos);
   for (const std::string& e : {error_of("/nonexistent/panda.urdf"), error_of(write_temp("garbage", "<<<"))})
     CHECK(e.find('\n') == std::string::npos);
+}
+
+TEST_CASE("fuzz_urdf regressions: a kinematic loop is a one-line error, not a crash") {
+  // The shipped Panda with joint1's parent changed from link0 to link5 (found by fuzz_urdf): the
+  // joints form a loop and there is no root link.
+  std::ifstream in(default_urdf_path());
+  std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string from = "<parent link=\"link0\"/>", to = "<parent link=\"link5\"/>";
+  const auto at = panda.find(from);
+  REQUIRE(at != std::string::npos);
+  panda.replace(at, from.size(), to);
+  std::string error;
+  try {
+    parse_arm_urdf(panda, "loop.urdf");
+  } catch (const std::runtime_error& e) {
+    error = e.what();
+  }
+  CHECK(error.rfind("URDF 'loop.urdf': ", 0) == 0);
+  CHECK(error.find('\n') == std::string::npos);
+}
+
+TEST_CASE("fuzz_urdf regressions: a negative or zero shape size is a one-line error") {
+  std::ifstream in(default_urdf_path());
+  const std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto error_with = [&](const std::string& from, const std::string& to) {
+    std::string text = panda;
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    try {
+      parse_arm_urdf(text, "bad.urdf");
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const auto first_radius = panda.find("radius=\"");
+  REQUIRE(first_radius != std::string::npos);
+  const std::string radius = panda.substr(first_radius, panda.find('"', first_radius + 8) + 1 - first_radius);
+  for (const char* bad : {"radius=\"-.055\"", "radius=\"0\""}) {
+    const std::string e = error_with(radius, bad);
+    CAPTURE(bad);
+    CHECK(e.find("non-positive size") != std::string::npos);
+    CHECK(e.find('\n') == std::string::npos);
+  }
+  // urdfdom itself rejects numbers such as "inf" or "nan"; either way the error is one line.
+  const std::string e = error_with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 inf\"/>");
+  CHECK(e.rfind("URDF 'bad.urdf': ", 0) == 0);
+  CHECK(e.find('\n') == std::string::npos);
 }
