@@ -41,7 +41,7 @@ TEST_CASE("MVAE loss gradient equals finite differences for all four networks") 
   Normalisation norm;
   const MvaeBatch<double> batch = toy_batch(6, norm);
   const Vector<double> w = weights_of(norm);
-  for (const LossSettings s : {LossSettings{0.0, false, 0.0}, LossSettings{0.3, true, 0.5}}) {
+  for (const LossSettings& s : {LossSettings{0.0, false, 0.0}, LossSettings{0.3, true, 0.5}}) {
     CAPTURE(s.kl_weight);
     const std::size_t B = 6;
     auto total = [&] { return loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, s.kl_weight).total; };
