@@ -8,9 +8,10 @@ add_executable(maif-random-model random_model.cpp)
 target_link_libraries(maif-random-model PRIVATE maif_warnings maif_nets CLI11::CLI11)
 
 # maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors)
-# Regenerates <build>/generated/<ident>/maif/model/<ident>.hpp whenever the weights file or maif-codegen
-# changes, and defines the INTERFACE library `target` through which a consumer includes it as
-# "maif/model/<ident>.hpp" (struct maif::model::<ident>, the MAIF kernel's Model argument).
+# Regenerates <build>/generated/<ident>/maif/model/<ident>.{hpp,cpp} whenever the weights file or
+# maif-codegen changes, and defines the library `target`: the model's one object file (the .cpp holds
+# every weight) plus the include path through which a consumer includes "maif/model/<ident>.hpp"
+# (struct maif::model::<ident>, the MAIF kernel's Model argument). Link it; never compile the .cpp twice.
 function(maif_generate_model)
   cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS" "" ${ARGN})
   if(NOT M_TARGET OR NOT M_NAME OR NOT M_WEIGHTS)
@@ -18,16 +19,17 @@ function(maif_generate_model)
   endif()
   set(include_dir ${CMAKE_BINARY_DIR}/generated/${M_NAME})
   set(header ${include_dir}/maif/model/${M_NAME}.hpp)
-  add_custom_command(OUTPUT ${header}
+  set(source ${include_dir}/maif/model/${M_NAME}.cpp)
+  add_custom_command(OUTPUT ${header} ${source}
     COMMAND maif-codegen --weights ${M_WEIGHTS} --out ${include_dir}/maif/model --name ${M_NAME}
     DEPENDS ${M_WEIGHTS} maif-codegen
     COMMENT "maif-codegen: ${M_NAME} from ${M_WEIGHTS}"
     VERBATIM)
-  add_custom_target(${M_TARGET}_header DEPENDS ${header})
-  add_library(${M_TARGET} INTERFACE)
-  target_include_directories(${M_TARGET} INTERFACE ${include_dir})
-  target_link_libraries(${M_TARGET} INTERFACE maif_kernel maif_nets_architecture)
-  add_dependencies(${M_TARGET} ${M_TARGET}_header)
+  add_library(${M_TARGET} STATIC ${source} ${header})
+  target_include_directories(${M_TARGET} PUBLIC ${include_dir})
+  target_link_libraries(${M_TARGET} PUBLIC maif_kernel PRIVATE maif_warnings)
+  # Only constant data: no code to optimise, and no debug information worth the time.
+  set_source_files_properties(${source} PROPERTIES COMPILE_OPTIONS "-O0;-g0")
 endfunction()
 
 # maif_random_model(TARGET target NAME ident ARCHITECTURE arch SEED seed): a generated model from

@@ -1,23 +1,28 @@
 // maif-codegen --weights W.safetensors --out DIR [--name IDENT]
 //
-// Bakes the two decoders of a trained MVAE into one self-contained C++ header, DIR/IDENT.hpp, that the
-// MAIF kernel takes as a template argument (kernel/include/maif/kernel/maif.hpp):
+// Turns a trained MVAE into the whole model the MAIF controller runs, as C++ with the weights baked in
+// as read-only arrays (TFLite Micro's split): DIR/IDENT.hpp declares it, DIR/IDENT.cpp defines the
+// values. The kernel takes the struct as its Model argument (kernel/include/maif/kernel/maif.hpp; the
+// contract is the MaifStartupModel concept of model.hpp):
 //
 //   namespace maif::model { struct IDENT { ...; using visual_decoder = std::tuple<dec_v_0, ...>; }; }
 //
-// The input is validated first, by nets' own reader (safetensors.hpp, model_io.hpp): a truncated file,
-// a header that lies about offsets, a dtype other than F32, NaN/Inf values, a missing, unexpected or
+// The input is validated first, by nets' own reader (safetensors.hpp, model_io.hpp), which also checks
+// every tensor's shape against the architecture named in the file's metadata: a truncated file, a
+// header that lies about offsets, a dtype other than F32, NaN/Inf values, a missing, unexpected or
 // wrongly shaped tensor, an unknown architecture or missing metadata all give one line on stderr and
-// exit status 1. The header then holds, for the architecture named in the file's metadata:
-//   - per decoder layer a struct with its LayerDesc (literal, and static_assert-ed equal to
-//     architecture.hpp's, so weights and architecture cannot drift apart silently) and its weight and
-//     bias as `static constexpr float` arrays in PyTorch layout, printed as C hex-float literals (%a),
-//     which round-trip bit for bit;
-//   - the normalisation statistics, Sigma_q per joint and Sigma_v per pixel from the file's metadata;
+// exit status 1. The output then holds:
+//   - per layer of all four networks (both decoders, both encoders) a struct with its LayerDesc
+//     (literal; tests/maif checks it against nets/architecture.hpp) and its weight and bias in PyTorch
+//     layout; the decoders' transposed convolutions also carry forward_weights and vjp_weights, the
+//     same values packed per output phase (maif/kernel/layer_desc.hpp), the layouts the kernel's fast
+//     path reads, so that no including translation unit repacks them;
+//   - the normalisation statistics (joints, image), Sigma_q per joint and Sigma_v per pixel;
 //   - the SHA-256 of the input file's bytes and the input's file name (never a path or a time), so the
 //     same input gives the same output bytes wherever the build lives.
-// Encoders are not emitted: the kernel never runs them (start-up encoding happens outside, with nets).
-// IDENT defaults to the architecture name; it must be a C++ identifier.
+// Values are printed as C hex-float literals (%a), which round-trip bit for bit. The header holds only
+// declarations and the small constants, so including it costs about a parse; the big arrays are
+// compiled once, in IDENT.cpp. IDENT defaults to the architecture name; it must be a C++ identifier.
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <cstring>
@@ -29,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "maif/kernel/layer_desc.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "maif/nets/sha256.hpp"
@@ -65,14 +71,6 @@ std::string hex_float(float v) {
   return buf;
 }
 
-void emit_array(std::ostream& o, const char* indent, const char* name, const std::vector<float>& values) {
-  o << indent << "static constexpr float " << name << "[" << values.size() << "] = {";
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    o << (i == 0 ? "" : ",") << (i % 8 == 0 ? std::string("\n") + indent + "    " : std::string(" ")) << hex_float(values[i]);
-  }
-  o << "};\n";
-}
-
 std::string shape3(const Shape3& s) {
   return "{" + std::to_string(s.c) + ", " + std::to_string(s.h) + ", " + std::to_string(s.w) + "}";
 }
@@ -103,42 +101,86 @@ Input read_input(const std::string& path) {
   return input;
 }
 
-void emit_network(std::ostream& o, std::ostream& checks, const Input& in, const NetworkDesc& net,
-                  const std::string& ident, const std::string& arch_name, const char* member, const char* alias) {
+// The declaration (header) and the definition (source) of a float array: the values live in the
+// model's one object file, so including the header costs a parse of declarations only.
+void declare_array(std::ostream& h, const char* indent, const std::string& name, std::size_t size) {
+  h << indent << "alignas(64) static const float " << name << "[" << size << "];\n";
+}
+
+void define_array(std::ostream& c, const std::string& qualified, const std::vector<float>& values) {
+  c << "alignas(64) const float " << qualified << "[" << values.size() << "] = {";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    c << (i == 0 ? "" : ",") << (i % 8 == 0 ? "\n    " : " ") << hex_float(values[i]);
+  c << "};\n\n";
+}
+
+std::string layer_desc_literal(const LayerDesc& l) {
+  return std::string("maif::kernel::LayerDesc{maif::kernel::LayerKind::") + kind_name(l.kind) + ", " + shape3(l.in) +
+         ", " + shape3(l.out) + ", " + std::to_string(l.kernel) + ", " + std::to_string(l.stride) + ", " +
+         std::to_string(l.padding) + ", maif::kernel::Activation::" + activation_name(l.activation) + "}";
+}
+
+// One network: per layer a struct with its LayerDesc and its parameters, then the tuple alias. The
+// decoders' transposed convolutions also get their weights packed per output phase (layer_desc.hpp),
+// the layouts the kernel's fast path reads.
+void emit_network(std::ostream& h, std::ostream& c, const Input& in, const NetworkDesc& net, const std::string& ident,
+                  const char* alias, bool packed) {
   std::vector<std::string> layer_structs;
   for (std::size_t i = 0; i < net.count; ++i) {
     const LayerDesc& l = net[i];
     const std::string id = std::string(net.name) + "_" + std::to_string(i);
+    const std::string qualified = ident + "::" + id + "::";
     layer_structs.push_back(id);
-    o << "  // " << net.name << " layer " << i << ": " << kind_name(l.kind) << " " << shape3(l.in) << " -> "
+    h << "  // " << net.name << " layer " << i << ": " << kind_name(l.kind) << " " << shape3(l.in) << " -> "
       << shape3(l.out) << ", " << activation_name(l.activation) << "\n";
-    o << "  struct " << id << " {\n";
-    o << "    static constexpr maif::nets::LayerDesc desc{maif::nets::LayerKind::" << kind_name(l.kind) << ", "
-      << shape3(l.in) << ", " << shape3(l.out) << ", " << l.kernel << ", " << l.stride << ", " << l.padding
-      << ", maif::nets::Activation::" << activation_name(l.activation) << "};\n";
-    checks << "static_assert(same_layer(" << ident << "::" << id << "::desc, maif::nets::" << arch_name << "()." << member
-           << ".layers[" << i << "]),\n              \"" << ident << ": the weights were made for another version of architecture \"\n              \"" << arch_name << "\");\n";
+    h << "  struct " << id << " {\n";
+    h << "    static constexpr maif::kernel::LayerDesc desc = " << layer_desc_literal(l) << ";\n";
     if (l.has_parameters()) {
-      emit_array(o, "    ", "weight", in.file.tensors.at(weight_name(net, i)).values);
-      emit_array(o, "    ", "bias", in.file.tensors.at(bias_name(net, i)).values);
+      const std::vector<float>& weight = in.file.tensors.at(weight_name(net, i)).values;
+      const std::vector<float>& bias = in.file.tensors.at(bias_name(net, i)).values;
+      declare_array(h, "    ", "weight", weight.size());
+      declare_array(h, "    ", "bias", bias.size());
+      define_array(c, qualified + "weight", weight);
+      define_array(c, qualified + "bias", bias);
+      if (packed && l.kind == LayerKind::conv_transpose2d) {
+        std::vector<float> forward(maif::kernel::conv_t_packed_size(l)), vjp(forward.size());
+        maif::kernel::pack_conv_t_weights(l, weight, forward, vjp);
+        declare_array(h, "    ", "forward_weights", forward.size());
+        declare_array(h, "    ", "vjp_weights", vjp.size());
+        define_array(c, qualified + "forward_weights", forward);
+        define_array(c, qualified + "vjp_weights", vjp);
+      }
     }
-    o << "  };\n";
+    h << "  };\n";
   }
-  o << "  using " << alias << " = std::tuple<";
-  for (std::size_t i = 0; i < layer_structs.size(); ++i) o << (i ? ", " : "") << layer_structs[i];
-  o << ">;\n\n";
+  h << "  using " << alias << " = std::tuple<";
+  for (std::size_t i = 0; i < layer_structs.size(); ++i) h << (i ? ", " : "") << layer_structs[i];
+  h << ">;\n\n";
 }
 
-std::string generate(const Input& in, const std::string& ident, const std::string& source_name) {
+std::string small_array(const std::vector<float>& values) {
+  std::string s = "{";
+  for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + hex_float(values[i]);
+  return s + "}";
+}
+
+struct Generated {
+  std::string header, source;
+};
+
+Generated generate(const Input& in, const std::string& ident, const std::string& source_name) {
   const Architecture& a = in.model.model.arch;
   const Normalisation& s = in.model.normalisation;
   const std::string arch_name(a.name);
-  std::ostringstream o;
-  o << "// Generated by maif-codegen from " << source_name << ". Do not edit: regenerate.\n"
-    << "// The MVAE decoders of architecture '" << arch_name << "' with their weights baked in, for the MAIF\n"
-    << "// kernel (maif/kernel/maif.hpp). Layouts as maif/nets/architecture.hpp (PyTorch's).\n"
+  std::ostringstream h, c;
+  h << "// Generated by maif-codegen from " << source_name << ". Do not edit: regenerate.\n"
+    << "// The MVAE of architecture '" << arch_name << "' as the MAIF kernel runs it (maif/kernel/maif.hpp,\n"
+    << "// a MaifStartupModel of maif/kernel/model.hpp): both decoders, both encoders (the start-up estimate\n"
+    << "// of z), the normalisation and the sensory variances. Layouts as maif/kernel/layer_desc.hpp\n"
+    << "// (PyTorch's, plus the decoders' transposed-convolution weights packed per output phase).\n"
+    << "// This header declares; the values are defined once, in " << ident << ".cpp (link its object file).\n"
     << "#pragma once\n#include <cstddef>\n#include <cstdint>\n#include <string_view>\n#include <tuple>\n\n"
-    << "#include \"maif/nets/architecture.hpp\"\n\nnamespace maif::model {\n\n"
+    << "#include \"maif/kernel/layer_desc.hpp\"\n\nnamespace maif::model {\n\n"
     << "struct " << ident << " {\n"
     << "  static constexpr std::string_view name = \"" << ident << "\";\n"
     << "  static constexpr std::string_view architecture = \"" << arch_name << "\";\n"
@@ -146,36 +188,65 @@ std::string generate(const Input& in, const std::string& ident, const std::strin
     << "  static constexpr std::string_view weights_sha256 = \"" << in.sha256 << "\";\n"
     << "  static constexpr std::string_view dataset_sha256 = \"" << in.model.dataset_sha256 << "\";\n\n"
     << "  static constexpr std::size_t joint_count = " << joint_count << ";\n"
-    << "  static constexpr maif::nets::Shape3 latent{" << a.latent.c << ", " << a.latent.h << ", " << a.latent.w
+    << "  static constexpr maif::kernel::Shape3 latent{" << a.latent.c << ", " << a.latent.h << ", " << a.latent.w
     << "};\n"
     << "  static constexpr std::size_t latent_size = " << a.latent_size() << ";\n"
     << "  static constexpr std::size_t image_height = " << a.image_height << ";\n"
     << "  static constexpr std::size_t image_width = " << a.image_width << ";\n"
     << "  static constexpr std::size_t image_size = " << a.image_size() << ";\n"
-    << "  // Multiply-adds of one forward pass of both decoders (the input-VJP costs about as much again).\n"
-    << "  static constexpr std::uint64_t decoder_multiply_adds = " << a.decoder_multiply_adds() << "ULL;\n\n"
-    << "  // Joints: dec_q predicts normalised joints q_n = (q - q_mean) / q_std, so q = q_mean + q_std q_n [rad].\n";
-  emit_array(o, "  ", "q_mean", std::vector<float>(s.q_mean.begin(), s.q_mean.end()));
-  emit_array(o, "  ", "q_std", std::vector<float>(s.q_std.begin(), s.q_std.end()));
-  o << "  // Images: dec_v predicts [0,1] intensities directly. The encoder input (not used here) is\n"
-    << "  // (I - image_mean) / image_std.\n"
+    << "  // Multiply-adds of one forward pass of both decoders (the input-VJP costs about as much again)\n"
+    << "  // and of both encoders (start-up only).\n"
+    << "  static constexpr std::uint64_t decoder_multiply_adds = " << a.decoder_multiply_adds() << "ULL;\n"
+    << "  static constexpr std::uint64_t encoder_multiply_adds = " << a.encoder_multiply_adds() << "ULL;\n\n"
+    << "  // Joints: dec_q predicts normalised joints q_n = (q - q_mean) / q_std, so q = q_mean + q_std q_n [rad];\n"
+    << "  // enc_q reads q_n.\n"
+    << "  static constexpr float q_mean[" << s.q_mean.size() << "] = "
+    << small_array(std::vector<float>(s.q_mean.begin(), s.q_mean.end())) << ";\n"
+    << "  static constexpr float q_std[" << s.q_std.size() << "] = "
+    << small_array(std::vector<float>(s.q_std.begin(), s.q_std.end())) << ";\n"
+    << "  // Images: dec_v predicts [0,1] intensities directly; enc_v reads (I - image_mean) / image_std.\n"
     << "  static constexpr float image_mean = " << hex_float(s.image_mean) << ";\n"
     << "  static constexpr float image_std = " << hex_float(s.image_std) << ";\n"
-    << "  // Sensory variances of the training data: per joint [rad^2] and per pixel ([0,1] intensity^2,\n"
-    << "  // row-major H x W; background pixels that never change have 0).\n";
-  emit_array(o, "  ", "sigma_q", std::vector<float>(s.sigma_q.begin(), s.sigma_q.end()));
-  emit_array(o, "  ", "sigma_v", s.sigma_v);
-  o << "\n";
-  std::ostringstream checks;
-  emit_network(o, checks, in, a.visual_decoder, ident, arch_name, "visual_decoder", "visual_decoder");
-  emit_network(o, checks, in, a.proprio_decoder, ident, arch_name, "proprio_decoder", "proprio_decoder");
-  o << "};\n\n"
-    << "#ifndef MAIF_MODEL_SAME_LAYER\n#define MAIF_MODEL_SAME_LAYER\n"
-    << "constexpr bool same_layer(const maif::nets::LayerDesc& x, const maif::nets::LayerDesc& y) {\n"
-    << "  return x.kind == y.kind && x.in == y.in && x.out == y.out && x.kernel == y.kernel &&\n"
-    << "         x.stride == y.stride && x.padding == y.padding && x.activation == y.activation;\n}\n#endif\n"
-    << checks.str() << "\n}  // namespace maif::model\n";
-  return o.str();
+    << "  // Sensory variances of the training data, from which the kernel's precisions follow: per joint\n"
+    << "  // [rad^2] and per pixel ([0,1] intensity^2, row-major H x W; background pixels that never change\n"
+    << "  // have 0).\n"
+    << "  static constexpr float sigma_q[" << s.sigma_q.size() << "] = "
+    << small_array(std::vector<float>(s.sigma_q.begin(), s.sigma_q.end())) << ";\n";
+  declare_array(h, "  ", "sigma_v", s.sigma_v.size());
+  h << "\n";
+  c << "// Generated by maif-codegen from " << source_name << ". Do not edit: regenerate.\n"
+    << "// The values of the arrays that " << ident << ".hpp declares.\n"
+    << "#include \"maif/model/" << ident << ".hpp\"\n\nnamespace maif::model {\n\n";
+  define_array(c, ident + "::sigma_v", s.sigma_v);
+  emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true);
+  emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true);
+  emit_network(h, c, in, a.visual_encoder, ident, "visual_encoder", false);
+  emit_network(h, c, in, a.proprio_encoder, ident, "proprio_encoder", false);
+  h << "};\n\n}  // namespace maif::model\n";
+  c << "}  // namespace maif::model\n";
+  return {h.str(), c.str()};
+}
+
+// Writes `text` to `path` through a temporary file, so that a kill never leaves a half file that
+// reads as valid. False (with a message) on failure.
+bool write_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    o << text;
+    o.flush();
+    if (!o) {
+      std::fprintf(stderr, "maif-codegen: cannot write %s\n", tmp.c_str());
+      return false;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::fprintf(stderr, "maif-codegen: cannot rename %s: %s\n", tmp.c_str(), ec.message().c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -194,28 +265,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "maif-codegen: --name '%s' is not a C++ identifier\n", ident.c_str());
       return 1;
     }
-    const std::string text = generate(in, ident, std::filesystem::path(weights).filename().string());
+    const Generated g = generate(in, ident, std::filesystem::path(weights).filename().string());
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) {
       std::fprintf(stderr, "maif-codegen: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
       return 1;
     }
-    const std::string path = (std::filesystem::path(out_dir) / (ident + ".hpp")).string();
-    const std::string tmp = path + ".partial";
-    {
-      std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-      o << text;
-      if (!o) {
-        std::fprintf(stderr, "maif-codegen: cannot write %s\n", tmp.c_str());
-        return 1;
-      }
-    }
-    std::filesystem::rename(tmp, path, ec);  // never leave a half-written header behind
-    if (ec) {
-      std::fprintf(stderr, "maif-codegen: cannot rename %s: %s\n", tmp.c_str(), ec.message().c_str());
-      return 1;
-    }
+    // The source first: a header is only ever next to the values it declares.
+    const std::filesystem::path base = std::filesystem::path(out_dir) / ident;
+    if (!write_atomically(base.string() + ".cpp", g.source)) return 1;
+    if (!write_atomically(base.string() + ".hpp", g.header)) return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "maif-codegen: %s\n", e.what());
     return 1;

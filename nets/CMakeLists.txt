@@ -1,8 +1,10 @@
 # The multimodal VAE, its dataset format and its C++ trainer (library maif_nets).
-# include/maif/nets/architecture.hpp is freestanding (constexpr, no heap): the codegen and the kernel
-# include it through the header-only target maif_nets_architecture without linking the trainer.
+# include/maif/nets/architecture.hpp is freestanding (constexpr, no heap) and built on the kernel's
+# layer vocabulary (maif_kernel); tools that need only the architectures use the header-only target
+# maif_nets_architecture without linking the trainer. The kernel never depends on nets.
 add_library(maif_nets_architecture INTERFACE)
 target_include_directories(maif_nets_architecture INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(maif_nets_architecture INTERFACE maif_kernel)
 target_compile_features(maif_nets_architecture INTERFACE cxx_std_20)
 
 add_library(maif_nets

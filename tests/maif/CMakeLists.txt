@@ -1,10 +1,11 @@
 # tests of the MAIF kernel (kernel/include/maif/kernel/{decoder_layers,decoder,maif}.hpp) and of the
 # codegen (codegen/). The generated random-init models come from codegen/CMakeLists.txt.
 
-# Layer-level numerics on small fixtures: fast, no generated model. Built with the real-time flags
+# Layer-level numerics and the model contract on small fixtures (a tiny model runs the MAIF step): fast,
+# no generated model. Built with the real-time flags
 # (maif_kernel_fast: -O3 -march=MAIF_KERNEL_MARCH), so that the vector path maif-bench times is the one
 # tested here; maif_model_tests below runs the same kernel built with the default flags.
-maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp
+maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_model_contract.cpp
   LIBS maif_kernel_fast maif_nets_architecture
   LABELS sanitize)
 

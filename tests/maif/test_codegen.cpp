@@ -1,6 +1,6 @@
-// maif-codegen as a user runs it: a valid model file gives a header, twice the same bytes, stamped
+// maif-codegen as a user runs it: a valid model file gives a header and its source, twice the same bytes, stamped
 // with the file's SHA-256; every malformed input class gives exactly one line on stderr starting with
-// "maif-codegen:" and a non-zero exit status, and writes no header.
+// "maif-codegen:" and a non-zero exit status, and writes neither file.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -83,6 +83,7 @@ void check_rejected(const std::string& what, const std::string& bytes, const std
   CHECK(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n') == 1);
   CHECK(r.stderr_text.find(expect_in_message) != std::string::npos);
   CHECK(!fs::exists(out / "paper.hpp"));
+  CHECK(!fs::exists(out / "paper.cpp"));
   MESSAGE(what << ": " << r.stderr_text);
 }
 
@@ -95,19 +96,30 @@ TEST_CASE("maif-codegen: the same input gives the same bytes, stamped with the i
   REQUIRE(codegen(valid_weights, scratch / "a").status == 0);
   REQUIRE(codegen(valid_weights, scratch / "b").status == 0);
   // Without --name the model struct is named after the architecture.
-  const std::string a = read_text(scratch / "a" / "paper.hpp");
-  const std::string b = read_text(scratch / "b" / "paper.hpp");
-  CHECK(a.size() > 100000);
-  CHECK(a == b);
-  CHECK(a.find(maif::nets::sha256_file_hex(valid_weights)) != std::string::npos);
-  CHECK(a.find("struct paper {") != std::string::npos);
-  CHECK(a.find(MAIF_BINARY_DIR) == std::string::npos);  // no paths of this build in the output
-  // The build's own header came from the same file and name: byte-identical to a fresh run.
+  for (const char* file : {"paper.hpp", "paper.cpp"}) {
+    CAPTURE(file);
+    const std::string a = read_text(scratch / "a" / file);
+    CHECK(a == read_text(scratch / "b" / file));
+    CHECK(a.find(MAIF_BINARY_DIR) == std::string::npos);  // no paths of this build in the output
+    CHECK(a.find(MAIF_SOURCE_DIR) == std::string::npos);
+  }
+  const std::string header = read_text(scratch / "a" / "paper.hpp");
+  const std::string source = read_text(scratch / "a" / "paper.cpp");
+  CHECK(header.find(maif::nets::sha256_file_hex(valid_weights)) != std::string::npos);
+  CHECK(header.find("struct paper {") != std::string::npos);
+  // The header declares, the source defines: including the model costs a parse of declarations.
+  CHECK(header.size() < 30000);
+  CHECK(source.size() > 1000000);
+  CHECK(header.find("nets/") == std::string::npos);  // written in the kernel's vocabulary only
+  // The build's own files came from the same file and name: byte-identical to a fresh run.
   fs::remove_all(scratch / "named");
   REQUIRE(codegen(valid_weights, scratch / "named", "--name paper_random").status == 0);
-  const std::string named = read_text(scratch / "named" / "paper_random.hpp");
-  CHECK(named.find("struct paper_random {") != std::string::npos);
-  CHECK(named == read_text(fs::path(MAIF_BINARY_DIR) / "generated/paper_random/maif/model/paper_random.hpp"));
+  for (const char* file : {"paper_random.hpp", "paper_random.cpp"}) {
+    CAPTURE(file);
+    CHECK(read_text(scratch / "named" / file) ==
+          read_text(fs::path(MAIF_BINARY_DIR) / "generated/paper_random/maif/model" / file));
+  }
+  CHECK(read_text(scratch / "named" / "paper_random.hpp").find("struct paper_random {") != std::string::npos);
 }
 
 TEST_CASE("maif-codegen: every malformed input class is rejected with one line") {

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "maif/kernel/decoder.hpp"
+#include "maif/kernel/encoder.hpp"
+#include "maif/kernel/model.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "model_fixtures.hpp"
@@ -23,18 +25,41 @@ using maif::kernel::DecoderShape;
 using maif::kernel::DecoderWorkspace;
 using maif::nets::Matrix;
 
+// The emitted layers are the file's: the same description as nets/architecture.hpp's (so weights and
+// architecture cannot drift apart), the weights bit for bit, and a transposed convolution's packed
+// copies exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
+template <class L>
+void check_parameters_bit_exact(const maif::nets::LayerParameters<float>& p) {
+  REQUIRE(static_cast<std::size_t>(p.weight.size()) == std::size(L::weight));
+  REQUIRE(static_cast<std::size_t>(p.bias.size()) == std::size(L::bias));
+  std::size_t mismatches = 0;
+  for (std::size_t k = 0; k < std::size(L::weight); ++k)
+    mismatches += std::bit_cast<std::uint32_t>(L::weight[k]) != std::bit_cast<std::uint32_t>(p.weight.data()[k]);
+  for (std::size_t k = 0; k < std::size(L::bias); ++k)
+    mismatches += std::bit_cast<std::uint32_t>(L::bias[k]) != std::bit_cast<std::uint32_t>(p.bias.data()[k]);
+  CHECK(mismatches == 0);
+  if constexpr (requires { L::forward_weights[0]; }) {
+    std::vector<float> forward(maif::kernel::conv_t_packed_size(L::desc)), vjp(forward.size());
+    maif::kernel::pack_conv_t_weights(L::desc, L::weight, forward, vjp);
+    REQUIRE(std::size(L::forward_weights) == forward.size());
+    REQUIRE(std::size(L::vjp_weights) == vjp.size());
+    std::size_t packed_mismatches = 0;
+    for (std::size_t k = 0; k < forward.size(); ++k)
+      packed_mismatches += std::bit_cast<std::uint32_t>(L::forward_weights[k]) != std::bit_cast<std::uint32_t>(forward[k]) ||
+                           std::bit_cast<std::uint32_t>(L::vjp_weights[k]) != std::bit_cast<std::uint32_t>(vjp[k]);
+    CHECK(packed_mismatches == 0);
+  }
+}
+
+// The emitted layers are the file's: the same description as nets/architecture.hpp's (so weights and
+// architecture cannot drift apart), the weights bit for bit, and a transposed convolution's packed
+// copies exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
 template <class Layers>
 void check_weights_bit_exact(const maif::nets::Network<float>& net) {
+  REQUIRE(net.desc.count == std::tuple_size_v<Layers>);
   maif::test::for_each_layer<Layers>([&]<std::size_t I, class L>() {
-    const auto& p = net.layers[I];
-    REQUIRE(static_cast<std::size_t>(p.weight.size()) == std::size(L::weight));
-    REQUIRE(static_cast<std::size_t>(p.bias.size()) == std::size(L::bias));
-    std::size_t mismatches = 0;
-    for (std::size_t k = 0; k < std::size(L::weight); ++k)
-      mismatches += std::bit_cast<std::uint32_t>(L::weight[k]) != std::bit_cast<std::uint32_t>(p.weight.data()[k]);
-    for (std::size_t k = 0; k < std::size(L::bias); ++k)
-      mismatches += std::bit_cast<std::uint32_t>(L::bias[k]) != std::bit_cast<std::uint32_t>(p.bias.data()[k]);
-    CHECK(mismatches == 0);
+    CHECK(L::desc == net.desc[I]);
+    if constexpr (L::desc.has_parameters()) check_parameters_bit_exact<L>(net.layers[I]);
   });
 }
 
@@ -113,6 +138,24 @@ void check_decoder_adjoint_by_finite_differences() {
   }
 }
 
+// The model's own encoders (maif/kernel/encoder.hpp) give the trainer's z0 = enc_q(q_n) + mu_v(I_n),
+// with and without an image, to float rounding.
+template <class Model>
+void check_encoders_against_trainer(const maif::nets::TrainedModel& trained) {
+  const maif::nets::Normalisation& s = trained.normalisation;
+  const Matrix<float> q = seeded_column(Model::joint_count, 1.0, 0.2);
+  const Matrix<float> image = seeded_column(Model::image_size, 0.4, 0.9).array() + 0.5f;
+  Matrix<float> q_n(7, 1), image_n(static_cast<Eigen::Index>(Model::image_size), 1);
+  for (Eigen::Index k = 0; k < 7; ++k) q_n(k, 0) = (q(k, 0) - s.q_mean[k]) / s.q_std[k];
+  for (Eigen::Index p = 0; p < image_n.rows(); ++p) image_n(p, 0) = (image(p, 0) - s.image_mean) / s.image_std;
+  auto ws = std::make_unique<maif::kernel::EncoderWorkspace<float, Model>>();
+  std::vector<float> z0(Model::latent_size);
+  maif::kernel::encode_latent<float, Model>(q.data(), image.data(), *ws, z0.data());
+  check_close_relative(z0.data(), maif::nets::encode(trained.model, &image_n, &q_n), Model::latent_size);
+  maif::kernel::encode_latent<float, Model>(q.data(), nullptr, *ws, z0.data());
+  check_close_relative(z0.data(), maif::nets::encode(trained.model, static_cast<const Matrix<float>*>(nullptr), &q_n), Model::latent_size);
+}
+
 template <class Model>
 void check_model() {
   const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<Model>());
@@ -120,6 +163,11 @@ void check_model() {
   SUBCASE("the emitted weights are the file's, bit for bit") {
     check_weights_bit_exact<typename Model::visual_decoder>(trained.model.dec_v);
     check_weights_bit_exact<typename Model::proprio_decoder>(trained.model.dec_q);
+    check_weights_bit_exact<typename Model::visual_encoder>(trained.model.enc_v);
+    check_weights_bit_exact<typename Model::proprio_encoder>(trained.model.enc_q);
+  }
+  SUBCASE("the start-up encoding equals the trainer's (float, 1e-5 relative)") {
+    check_encoders_against_trainer<Model>(trained);
   }
   SUBCASE("the emitted normalisation and variances are the file's, bit for bit") {
     const maif::nets::Normalisation& s = trained.normalisation;
@@ -165,6 +213,9 @@ TEST_CASE("generated model paper_random: decoders equal the trainer's on the sam
 
 TEST_CASE("the generated header states its architecture's cost and shapes") {
   using M = maif::model::mvae128_random;
+  static_assert(maif::kernel::MaifStartupModel<M>);
+  static_assert(maif::kernel::MaifStartupModel<maif::model::paper_random>);
+  CHECK(M::encoder_multiply_adds == maif::nets::mvae128().encoder_multiply_adds());
   CHECK(M::decoder_multiply_adds == maif::nets::mvae128().decoder_multiply_adds());
   CHECK(DecoderShape<M::visual_decoder>::multiply_adds + DecoderShape<M::proprio_decoder>::multiply_adds ==
         M::decoder_multiply_adds);

@@ -8,7 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "maif/nets/architecture.hpp"
+#include "maif/kernel/layer_desc.hpp"
+#include "maif/nets/architecture.hpp"  // the layer builders (fc, conv_t)
 
 namespace maif::test {
 
@@ -27,23 +28,43 @@ constexpr std::array<float, N> seeded_values(std::uint64_t seed, float scale) {
   return v;
 }
 
-template <maif::nets::LayerDesc D, std::uint64_t Seed>
+// A transposed convolution's weights packed per output phase (maif/kernel/layer_desc.hpp), as
+// maif-codegen emits them for the kernel's fast path; empty for other kinds.
+template <maif::kernel::LayerDesc D>
+struct PackedWeights {
+  static constexpr std::size_t size =
+      D.kind == maif::kernel::LayerKind::conv_transpose2d ? maif::kernel::conv_t_packed_size(D) : 0;
+  std::array<float, size> forward{}, vjp{};
+};
+template <maif::kernel::LayerDesc D, std::size_t N>
+constexpr PackedWeights<D> pack(const std::array<float, N>& weight) {
+  PackedWeights<D> p;
+  if constexpr (PackedWeights<D>::size > 0) maif::kernel::pack_conv_t_weights(D, weight, p.forward, p.vjp);
+  return p;
+}
+
+template <maif::kernel::LayerDesc D, std::uint64_t Seed>
 struct TestLayer {
-  static constexpr maif::nets::LayerDesc desc = D;
+  static constexpr maif::kernel::LayerDesc desc = D;
   static constexpr std::array<float, D.weight_count()> weight = seeded_values<D.weight_count()>(Seed, 0.5f);
   static constexpr std::array<float, D.bias_count()> bias = seeded_values<D.bias_count()>(Seed + 1000, 0.2f);
+  static constexpr PackedWeights<D> packed = pack<D>(weight);
+  static constexpr const auto& forward_weights = packed.forward;
+  static constexpr const auto& vjp_weights = packed.vjp;
 };
 
 // The same layer with an identity activation: a linear map plus bias, for the adjoint test.
 template <class L>
 struct Linearised {
-  static constexpr maif::nets::LayerDesc desc = [] {
-    maif::nets::LayerDesc d = L::desc;
-    d.activation = maif::nets::Activation::identity;
+  static constexpr maif::kernel::LayerDesc desc = [] {
+    maif::kernel::LayerDesc d = L::desc;
+    d.activation = maif::kernel::Activation::identity;
     return d;
   }();
   static constexpr const auto& weight = L::weight;
   static constexpr const auto& bias = L::bias;
+  static constexpr const auto& forward_weights = L::forward_weights;
+  static constexpr const auto& vjp_weights = L::vjp_weights;
 };
 
 namespace fixtures {

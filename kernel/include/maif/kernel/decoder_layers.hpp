@@ -1,12 +1,17 @@
 #pragma once
 // One decoder layer's forward pass and input-VJP over compile-time shapes, for the MAIF kernel.
 //
-// A layer is a type L with (as maif-codegen emits them, see codegen/maif_codegen.cpp):
-//   static constexpr maif::nets::LayerDesc desc;     kind, in/out (C,H,W), kernel, stride, padding, activation
-//   static constexpr float weight[], bias[];         PyTorch layout: FC [out, in], ConvTranspose2d
-//                                                    [in_c, out_c, k, k], bias [out_c]
+// A layer is a type L (the DecoderLayer concept of model.hpp; maif-codegen emits them, see
+// codegen/maif_codegen.cpp) with
+//   static constexpr LayerDesc desc;         kind, in/out (C,H,W), kernel, stride, padding, activation
+//   static const float weight[], bias[];     PyTorch layout: FC [out, in], ConvTranspose2d
+//                                            [in_c, out_c, k, k], bias [out_c]
+//   static const float forward_weights[], vjp_weights[];   transposed convolutions only: the same
+//                                            weights packed per output phase (layer_desc.hpp), the
+//                                            layouts the fast path reads
 // Activations are CHW, contiguous. Supported kinds: fully_connected and conv_transpose2d (what both
-// decoders of architecture.hpp use); activations identity, relu, sigmoid, tanh_relu.
+// decoders use); activations identity, relu, sigmoid, tanh_relu. The arrays need not be constexpr:
+// a generated model defines them once, in its own object file.
 //
 //   forward:  y = act(W x + b)
 //   vjp:      given y (the forward output) and the output cotangent dy, overwrites dy with the
@@ -27,7 +32,7 @@
 //              registers of j (shifted_gemm below; float uses vector-typed accumulators so they stay
 //              in registers, MAIF_KERNEL_PORTABLE turns that off). The VJP is the same shifted GEMM with the roles of input and
 //              output channels swapped and the shifts negated, over the phase's cotangent plane:
-//              again a gather, no scatter. Weights are repacked per phase at compile time.
+//              again a gather, no scatter. The weights come packed per phase by the generator.
 //              Sums run in a different order than the reference, so results agree to rounding.
 // Both run in the scalar T (float, double, or a fixed-point type: weights enter as T(w)); no heap.
 // The fast path works in a caller-owned scratch array of fast_scratch_size<L>() values.
@@ -38,7 +43,7 @@
 #include <type_traits>
 #include <utility>
 
-#include "maif/nets/architecture.hpp"
+#include "maif/kernel/layer_desc.hpp"
 
 namespace maif::kernel {
 
@@ -46,8 +51,6 @@ enum class DecoderPath { reference, fast };
 
 namespace decoder_detail {
 
-using maif::nets::Activation;
-using maif::nets::LayerKind;
 
 template <Activation A, class T>
 inline T activate(T x) {
@@ -88,6 +91,16 @@ constexpr void check_layer() {
   static_assert(std::size(L::bias) == L::desc.bias_count(), "bias count");
 }
 
+// The fast path reads a transposed convolution's weights in the packed layouts.
+template <class L>
+constexpr void check_packed_layer() {
+  check_layer<L>();
+  if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
+    static_assert(std::size(L::forward_weights) == conv_t_packed_size(L::desc), "packed forward weight count");
+    static_assert(std::size(L::vjp_weights) == conv_t_packed_size(L::desc), "packed VJP weight count");
+  }
+}
+
 // Geometry of a transposed convolution as constants.
 template <class L>
 struct ConvT {
@@ -95,7 +108,7 @@ struct ConvT {
   static constexpr int co = L::desc.out.c, oh = L::desc.out.h, ow = L::desc.out.w;
   static constexpr int k = L::desc.kernel, s = L::desc.stride, p = L::desc.padding;
   static constexpr std::size_t w_index(int in_c, int out_c, int ky, int kx) {
-    return ((static_cast<std::size_t>(in_c) * co + out_c) * k + ky) * k + kx;
+    return conv_t_weight_index(L::desc, in_c, out_c, ky, kx);
   }
   // Fast path: output phase (py, px) holds outputs oy = s*a + py. The taps ky with
   // (py + p - ky) % s == 0 contribute, reading input row iy = a + (py + p - ky) / s. The rows a of a
@@ -103,7 +116,7 @@ struct ConvT {
   static constexpr int phase_rows(int py) { return (oh - py + s - 1) / s; }
   static constexpr int phase_cols(int px) { return (ow - px + s - 1) / s; }
   static constexpr int tap_offset(int phase, int tap) { return (phase + p - tap) / s; }
-  static constexpr bool tap_hits(int phase, int tap) { return (phase + p - tap) % s == 0; }
+  static constexpr bool tap_hits(int phase, int tap) { return conv_t_tap_hits(L::desc, phase, tap); }
   static constexpr int max_rows = (oh + s - 1) / s, max_cols = (ow + s - 1) / s;
   static constexpr int pad_lo() {  // how far before the first input row/column a tap reads
     int m = 0;
@@ -132,9 +145,8 @@ struct ConvT {
 template <class L>
 struct ConvTPlan {
   using G = ConvT<L>;
-  static constexpr int taps_per_axis = (G::k + G::s - 1) / G::s;
-  static constexpr int taps = taps_per_axis * taps_per_axis;  // per phase (unused slots: weight 0)
-  static constexpr int phases = G::s * G::s;
+  static constexpr int taps = conv_t_slots(L::desc);  // per phase (unused slots: weight 0)
+  static constexpr int phases = conv_t_phase_count(L::desc);
   static constexpr int lo = G::pad_lo(), Hp = G::padded_h(), Wp = G::padded_w();
   // j values per register block: two vector registers of floats per output channel, whatever the
   // instruction set the including translation unit targets (see output_block for the channels).
@@ -161,17 +173,12 @@ struct ConvTPlan {
         ph.px = px;
         ph.rows = G::phase_rows(py);
         ph.cols = G::phase_cols(px);
-        for (int t = 0; t < taps; ++t) ph.ky[t] = -1;
-        int n = 0;
-        for (int ky = 0; ky < G::k; ++ky) {
-          if (!G::tap_hits(py, ky)) continue;
-          for (int kx = 0; kx < G::k; ++kx) {
-            if (!G::tap_hits(px, kx)) continue;
-            ph.ky[n] = ky;
-            ph.kx[n] = kx;
-            ph.shift[n] = (G::tap_offset(py, ky) + lo) * Wp + G::tap_offset(px, kx) + lo;
-            ++n;
-          }
+        for (int t = 0; t < taps; ++t) {  // the packed weights' slot order (layer_desc.hpp)
+          const ConvTTap tap = conv_t_slot_tap(L::desc, py * G::s + px, t);
+          ph.ky[t] = tap.ky;
+          ph.kx[t] = tap.kx;
+          if (tap.ky >= 0)
+            ph.shift[t] = (G::tap_offset(py, tap.ky) + lo) * Wp + G::tap_offset(px, tap.kx) + lo;
         }
       }
     return out;
@@ -198,31 +205,6 @@ struct ConvTPlan {
   static constexpr std::size_t vjp_size =
       static_cast<std::size_t>(G::co) * vjp_ds + static_cast<std::size_t>(G::ci) * vjp_n;
   static constexpr std::size_t scratch_size = fwd_size > vjp_size ? fwd_size : vjp_size;
-
-  // Weights per phase: forward [phase][co][ci][tap], VJP [phase][ci][co][tap].
-  static constexpr std::size_t packed_size = static_cast<std::size_t>(phases) * G::co * G::ci * taps;
-  static constexpr std::array<float, packed_size> forward_weights = [] {
-    std::array<float, packed_size> w{};
-    for (int f = 0; f < phases; ++f)
-      for (int o = 0; o < G::co; ++o)
-        for (int i = 0; i < G::ci; ++i)
-          for (int t = 0; t < taps; ++t)
-            if (plan[f].ky[t] >= 0)
-              w[((static_cast<std::size_t>(f) * G::co + o) * G::ci + i) * taps + t] =
-                  L::weight[G::w_index(i, o, plan[f].ky[t], plan[f].kx[t])];
-    return w;
-  }();
-  static constexpr std::array<float, packed_size> vjp_weights = [] {
-    std::array<float, packed_size> w{};
-    for (int f = 0; f < phases; ++f)
-      for (int i = 0; i < G::ci; ++i)
-        for (int o = 0; o < G::co; ++o)
-          for (int t = 0; t < taps; ++t)
-            if (plan[f].ky[t] >= 0)
-              w[((static_cast<std::size_t>(f) * G::ci + i) * G::co + o) * taps + t] =
-                  L::weight[G::w_index(i, o, plan[f].ky[t], plan[f].kx[t])];
-    return w;
-  }();
 };
 
 // Output channels per register block: 8 with AVX-512's 32 vector registers (16 accumulators), 4
@@ -336,7 +318,7 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
 // Scratch values the fast path of layer L needs (1 for FC layers, which need none).
 template <class L>
 constexpr std::size_t fast_scratch_size() {
-  if constexpr (L::desc.kind == maif::nets::LayerKind::conv_transpose2d) {
+  if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
     return decoder_detail::ConvTPlan<L>::scratch_size;
   } else {
     return 1;
@@ -349,7 +331,7 @@ template <class T, class L>
 void layer_forward_reference(const T* x, T* y) {
   decoder_detail::check_layer<L>();
   constexpr auto A = L::desc.activation;
-  if constexpr (L::desc.kind == maif::nets::LayerKind::fully_connected) {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t o = 0; o < out; ++o) {
       T acc = T(L::bias[o]);
@@ -384,7 +366,7 @@ void layer_vjp_reference(const T* y, T* dy, T* dx) {
   constexpr auto A = L::desc.activation;
   constexpr std::size_t out_size = L::desc.out.size();
   for (std::size_t o = 0; o < out_size; ++o) dy[o] = decoder_detail::activation_vjp<A>(y[o], dy[o]);
-  if constexpr (L::desc.kind == maif::nets::LayerKind::fully_connected) {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t i = 0; i < in; ++i) {
       T acc = T(0);
@@ -419,9 +401,9 @@ void layer_vjp_reference(const T* y, T* dy, T* dx) {
 
 template <class T, class L>
 void layer_forward_fast(const T* x, T* y, T* scratch) {
-  decoder_detail::check_layer<L>();
+  decoder_detail::check_packed_layer<L>();
   constexpr auto A = L::desc.activation;
-  if constexpr (L::desc.kind == maif::nets::LayerKind::fully_connected) {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     // Each dot product in `lanes` independent partial sums (a fixed order, so still deterministic):
@@ -456,7 +438,7 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
             constexpr auto& ph = P::plan[F];
             decoder_detail::shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
                 phase_out, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
-                P::forward_weights.data() + F * G::co * G::ci * P::taps, ph.shift, false);
+                std::data(L::forward_weights) + F * G::co * G::ci * P::taps, ph.shift, false);
             for (int co = 0; co < G::co; ++co) {
               const T bias = T(L::bias[co]);
               for (int a = 0; a < ph.rows; ++a) {
@@ -473,11 +455,11 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
 
 template <class T, class L>
 void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
-  decoder_detail::check_layer<L>();
+  decoder_detail::check_packed_layer<L>();
   constexpr auto A = L::desc.activation;
   constexpr std::size_t out_size = L::desc.out.size();
   for (std::size_t o = 0; o < out_size; ++o) dy[o] = decoder_detail::activation_vjp<A>(y[o], dy[o]);
-  if constexpr (L::desc.kind == maif::nets::LayerKind::fully_connected) {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t i = 0; i < in; ++i) dx[i] = T(0);
@@ -509,7 +491,7 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
             for (int t = 0; t < P::taps; ++t) back[t] = -ph.shift[t];
             decoder_detail::shifted_gemm<T, G::ci, G::co, P::taps, P::vjp_n, P::block_j>(
                 dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds,
-                P::vjp_weights.data() + F * G::ci * G::co * P::taps, back, F > 0);
+                std::data(L::vjp_weights) + F * G::ci * G::co * P::taps, back, F > 0);
           }(),
           ...);
     }(std::make_index_sequence<P::phases>{});

@@ -20,11 +20,16 @@
 //   torque_safety.hpp   SafetyState, TorqueSafety: the shared safety stage and its contract
 //   paif.hpp            Paif: Pezzato's proprioceptive active-inference controller (+ free energy)
 //   bpc.hpp             Bpc: the Panda's built-in joint impedance law (libfranka gains)
-// and, not included here because they need a generated model (maif-codegen) and the nets
-// architecture description on the include path:
+// and, not included here because they need a generated model (maif-codegen) as their Model argument:
+//   layer_desc.hpp      the layer vocabulary (shared with the generated models and the trainer) and the
+//                       packed layout of a transposed convolution's weights
+//   model.hpp           the model contract as concepts (MaifModel, MaifStartupModel)
 //   decoder_layers.hpp  one decoder layer's forward pass and input-VJP (reference and fast paths)
 //   decoder.hpp         a whole decoder over a generated model's layer list, with its workspace
+//   encoder.hpp         the start-up estimate of z with the model's encoders
+//   maif_parameters.hpp MaifParameters (the paper's defaults) and MaifTuning (the one tuned set)
 //   maif.hpp            Maif: the multimodal VAE active-inference controller (Algorithm 1)
+// Nothing in kernel/ includes nets/, plant_ode/ or app/.
 #include "maif/kernel/bpc.hpp"
 #include "maif/kernel/control_output.hpp"
 #include "maif/kernel/joint_limits.hpp"

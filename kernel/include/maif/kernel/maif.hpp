@@ -4,9 +4,10 @@
 // (the MVAE's 1x16x16 map) is the belief; the joint belief is its decoding mu = g_q(z); mu' and mu''
 // follow PAIF's equations with mu = g_q(z) (paif.hpp).
 //
-// Model: a type emitted by maif-codegen (`maif::model::<name>`, header "maif/model/<name>.hpp"):
-// decoders Model::visual_decoder / proprio_decoder, normalisation Model::q_mean / q_std, sensory
-// variances Model::sigma_q (per joint, rad^2) and Model::sigma_v (per pixel). Conversions:
+// Model: a MaifModel (model.hpp), as maif-codegen emits them (`maif::model::<name>`, header
+// "maif/model/<name>.hpp"): decoders Model::visual_decoder / proprio_decoder, normalisation
+// Model::q_mean / q_std, sensory variances Model::sigma_q (per joint, rad^2) and Model::sigma_v (per
+// pixel). Parameters: maif_parameters.hpp (the paper's defaults and the one tuned set). Conversions:
 //   joints   dec_q predicts normalised joints: mu = q_mean + q_std * g_q_n(z) [rad]. A joint error e
 //            in rad enters the VJP at the normalised output as q_std * e (chain rule).
 //   images   dec_v predicts [0,1] intensities; camera and goal images are [0,1], H x W row-major.
@@ -53,8 +54,8 @@
 //   imagine()   mental simulation (the paper's "imagined" run): goal terms only, no sensors, no
 //               action (the torque reported is the last one sent, unchanged).
 //   warm_up()   start-up: sensory terms only, no goal, no action, repeated (the paper: 300 times).
-// Start-up: reset() takes z0, which the caller computes with the nets encoders from the first (q, I)
-// (encoders never run in the real-time step), then warm_up().
+// Start-up: reset() takes z0, which the caller computes with the model's encoders from the first
+// (q, I) (encode_latent, encoder.hpp; encoders never run in the real-time step), then warm_up().
 //
 // Safety: as every kernel, the torque leaves through TorqueSafety; non-finite sensors, goal or images
 // (detected through the errors they produce) or an overflow in the law hold the last safe torque,
@@ -79,87 +80,11 @@
 #include "maif/kernel/decoder.hpp"
 #include "maif/kernel/joint_limits.hpp"
 #include "maif/kernel/joint_types.hpp"
+#include "maif/kernel/maif_parameters.hpp"
+#include "maif/kernel/model.hpp"
 #include "maif/kernel/torque_safety.hpp"
 
 namespace maif::kernel {
-
-// How the per-pixel image precision w_p is derived from the dataset variance Sigma_v,p.
-enum class PixelWeighting {
-  // The paper's code: w_p = sqrt(Sigma_v,p) / visual_mask_scale (the training loss's precision mask
-  // over a constant). Informative pixels (those that vary in the data) weigh most; static
-  // background pixels weigh 0.
-  std_mask,
-  // The paper's text: w_p = 1 / max(Sigma_v,p, var_v_min), the inverse variance. Static background
-  // pixels (variance 0) get the largest weight 1 / var_v_min.
-  inverse_variance,
-};
-
-namespace maif_detail {
-
-// The dataset's per-joint variance, with 1 for a joint that never moved in the data (variance 0,
-// e.g. the paper's babbling holds q7 fixed): such a joint carries no information for z, and an
-// infinite precision would make the step non-finite.
-template <class T, class Model>
-constexpr JointVector<T, Model::joint_count> dataset_var_q() {
-  JointVector<T, Model::joint_count> v{};
-  for (std::size_t j = 0; j < Model::joint_count; ++j)
-    v[j] = Model::sigma_q[j] > 0 ? T(Model::sigma_q[j]) : T(1);
-  return v;
-}
-
-}  // namespace maif_detail
-
-// Defaults: the paper's values (Sec. IV-B) where it gives them, its code's otherwise; expect to re-tune
-// for our network, loop rate and plant. Variances are per joint.
-template <class T, class Model>
-struct MaifParameters {
-  static constexpr std::size_t N = Model::joint_count;
-  // z update (eq. up_z)
-  T k_q = T(0.6);       // weight of the joint terms (paper k_q)
-  T k_v = T(0.1);       // weight of the image terms (paper k_v); 0 = proprioception only
-  T z_rate = T(100);    // 1/s: z += dt z_rate zdot. 100/s = the paper code's unit step per iteration
-                        // at its ~100 Hz loop
-  JointVector<T, N> var_q = maif_detail::dataset_var_q<T, Model>();  // Sigma_q [rad^2]: the
-                        // dataset's joint variances (Model::sigma_q; 0 replaced by 1), z update and action
-  PixelWeighting pixel_weighting = PixelWeighting::std_mask;
-  T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
-  T var_v_min = T(0.001);           // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
-  int visual_period = 1;            // image terms on steps with step_count % visual_period == 0
-  T k_a_v = T(0);                   // visual action weight (header comment); 0 = the paper's action law
-  // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
-  JointVector<T, N> var_qdot = filled<T, N>(T(1.05));   // Sigma_qdot [rad^2/s^2] (paper code)
-  JointVector<T, N> var_mu = filled<T, N>(T(2.5));      // Sigma_mu (paper)
-  JointVector<T, N> var_muprime = filled<T, N>(T(1));   // Sigma_mu' (paper)
-  T k_mu = T(11.67);  // belief gain (paper)
-  // action
-  T k_a = T(900);     // action gain (paper)
-  T dt = T(0.001);    // control period, s
-  bool hold_action_at_limits = true;  // integrator clamping, as PAIF
-};
-
-// nullptr when usable, else a one-line reason.
-template <class T, class Model>
-const char* parameters_error(const MaifParameters<T, Model>& p) {
-  constexpr std::size_t N = Model::joint_count;
-  const JointVector<T, N>* variances[] = {&p.var_q, &p.var_qdot, &p.var_mu, &p.var_muprime};
-  for (const JointVector<T, N>* v : variances) {
-    if (!all_finite(*v)) return "MAIF variances must be finite";
-    for (const T& x : *v)
-      if (!(x > T(0))) return "MAIF variances must be > 0";
-  }
-  const JointVector<T, 9> scalars = {p.k_q, p.k_v, p.z_rate, p.visual_mask_scale, p.var_v_min, p.k_mu, p.k_a, p.dt,
-                                     p.k_a_v};
-  if (!all_finite(scalars)) return "MAIF gains, rates and dt must be finite";
-  if (p.k_q < T(0) || p.k_v < T(0)) return "MAIF weights k_q and k_v must be >= 0";
-  if (p.k_a_v < T(0)) return "MAIF visual action weight k_a_v must be >= 0";
-  if (!(p.z_rate > T(0))) return "MAIF z_rate must be > 0";
-  if (!(p.visual_mask_scale > T(0)) || !(p.var_v_min > T(0)))
-    return "MAIF visual_mask_scale and var_v_min must be > 0";
-  if (!(p.k_mu > T(0)) || !(p.k_a > T(0))) return "MAIF gains k_mu and k_a must be > 0";
-  if (!(p.dt > T(0))) return "MAIF dt must be > 0";
-  if (p.visual_period < 1) return "MAIF visual_period must be >= 1";
-  return nullptr;
-}
 
 template <class T, std::size_t N>
 struct MaifGoal {
@@ -168,7 +93,7 @@ struct MaifGoal {
                                  // camera); nullptr: no visual goal term
 };
 
-template <class T, class Model>
+template <class T, MaifModel Model>
 struct MaifState {
   static constexpr std::size_t N = Model::joint_count;
   std::array<T, Model::latent_size> z{};  // the latent belief
@@ -181,14 +106,14 @@ struct MaifState {
   SafetyState<T, N> safety{};
 };
 
-template <class T, class Model>
+template <class T, MaifModel Model>
 struct MaifWorkspace {
   DecoderWorkspace<T, typename Model::visual_decoder> visual;
   DecoderWorkspace<T, typename Model::proprio_decoder> proprio;
   std::array<T, Model::latent_size> dz_visual{}, dz_proprio{}, dz_joint{};
 };
 
-template <class T, class Model>
+template <class T, MaifModel Model>
 struct MaifOutput : ControlOutput<T, Model::joint_count> {
   static constexpr std::size_t N = Model::joint_count;
   JointVector<T, N> mu{};        // g_q(z) at this step's z (before the update), rad: the predicted joints
@@ -201,7 +126,7 @@ struct MaifOutput : ControlOutput<T, Model::joint_count> {
   T free_energy = T(0);          // F (header comment); on a fault step the last good step's F
 };
 
-template <class T, class Model, DecoderPath Path = DecoderPath::fast>
+template <class T, MaifModel Model, DecoderPath Path = DecoderPath::fast>
 class Maif {
  public:
   static constexpr std::size_t N = Model::joint_count;

@@ -1,12 +1,13 @@
 #pragma once
 // The MVAE architecture, written once: every layer's kind, channels, spatial sizes, kernel, stride,
 // padding and activation, for the four networks (visual encoder, proprioceptive encoder, visual
-// decoder, proprioceptive decoder) and the latent shape. The trainer builds its layers from it, the
-// codegen checks tensor shapes against it, and the kernel derives its compile-time sizes from it.
+// decoder, proprioceptive decoder) and the latent shape, in the kernel's layer vocabulary
+// (maif/kernel/layer_desc.hpp). The trainer builds its layers from it and the codegen checks tensor
+// shapes against it; the generated model headers carry their own layer descriptions, so the kernel
+// never needs this file.
 //
-// Freestanding on purpose: only <array>, <cstddef>, <cstdint>, <string_view>; no heap, no exceptions,
-// everything constexpr, so `static_assert(maif::nets::mvae128().visual_decoder.layers[0].out_c == 32)`
-// works in the kernel's translation units.
+// Freestanding on purpose: only <array>, <cstddef>, <cstdint>, <string_view> and the layer vocabulary;
+// no heap, no exceptions, everything constexpr.
 //
 // Data layout conventions (shared with the safetensors files and PyTorch):
 // - Activations of one sample are CHW, contiguous, channel-major.
@@ -24,72 +25,16 @@
 #include <cstdint>
 #include <string_view>
 
+#include "maif/kernel/layer_desc.hpp"
+
 namespace maif::nets {
 
-enum class LayerKind : std::uint8_t { fully_connected, conv2d, conv_transpose2d, max_pool2, avg_pool2 };
-
-// The nonlinearity applied to a layer's output. tanh_relu is the paper's image output tanh(relu(x)).
-enum class Activation : std::uint8_t { identity, relu, sigmoid, tanh_relu };
-
-struct Shape3 {
-  int c = 0, h = 1, w = 1;
-  constexpr std::size_t size() const { return static_cast<std::size_t>(c) * h * w; }
-  constexpr bool operator==(const Shape3&) const = default;
-};
-
-struct LayerDesc {
-  LayerKind kind = LayerKind::fully_connected;
-  Shape3 in{}, out{};
-  int kernel = 1, stride = 1, padding = 0;  // convolutions only
-  Activation activation = Activation::identity;
-
-  constexpr bool has_parameters() const {
-    return kind == LayerKind::fully_connected || kind == LayerKind::conv2d ||
-           kind == LayerKind::conv_transpose2d;
-  }
-  // Number of weight entries (excluding bias) and bias entries.
-  constexpr std::size_t weight_count() const {
-    switch (kind) {
-      case LayerKind::fully_connected: return in.size() * out.size();
-      case LayerKind::conv2d:
-      case LayerKind::conv_transpose2d:
-        return static_cast<std::size_t>(in.c) * out.c * kernel * kernel;
-      default: return 0;
-    }
-  }
-  constexpr std::size_t bias_count() const {
-    switch (kind) {
-      case LayerKind::fully_connected: return out.size();
-      case LayerKind::conv2d:
-      case LayerKind::conv_transpose2d: return static_cast<std::size_t>(out.c);
-      default: return 0;
-    }
-  }
-  // The weight tensor's shape as stored ([out, in] or [out_c, in_c, k, k] or [in_c, out_c, k, k]).
-  constexpr std::array<std::int64_t, 4> weight_shape() const {
-    switch (kind) {
-      case LayerKind::fully_connected:
-        return {static_cast<std::int64_t>(out.size()), static_cast<std::int64_t>(in.size()), 0, 0};
-      case LayerKind::conv2d: return {out.c, in.c, kernel, kernel};
-      case LayerKind::conv_transpose2d: return {in.c, out.c, kernel, kernel};
-      default: return {0, 0, 0, 0};
-    }
-  }
-  constexpr int weight_rank() const { return kind == LayerKind::fully_connected ? 2 : 4; }
-
-  // Multiply-adds of one forward pass for one sample (bias adds and activations not counted).
-  // A transposed convolution scatters every input pixel through the whole kernel.
-  constexpr std::uint64_t multiply_adds() const {
-    switch (kind) {
-      case LayerKind::fully_connected: return static_cast<std::uint64_t>(in.size()) * out.size();
-      case LayerKind::conv2d:
-        return static_cast<std::uint64_t>(out.h) * out.w * out.c * in.c * kernel * kernel;
-      case LayerKind::conv_transpose2d:
-        return static_cast<std::uint64_t>(in.h) * in.w * in.c * out.c * kernel * kernel;
-      default: return 0;
-    }
-  }
-};
+// The layer vocabulary is the kernel's (maif/kernel/layer_desc.hpp, dependency-free): the trainer
+// builds on it, the kernel never includes nets/.
+using kernel::Activation;
+using kernel::LayerDesc;
+using kernel::LayerKind;
+using kernel::Shape3;
 
 inline constexpr std::size_t max_layers_per_network = 12;
 

@@ -1,0 +1,122 @@
+#pragma once
+// The MAIF kernel's parameters (maif.hpp): the paper's defaults (MaifParameters), their check
+// (parameters_error) and the one tuned set (MaifTuning, tuned_parameters) that `maif sim` runs with.
+#include <cstddef>
+
+#include "maif/kernel/joint_types.hpp"
+#include "maif/kernel/model.hpp"
+
+namespace maif::kernel {
+
+// How the per-pixel image precision w_p is derived from the dataset variance Sigma_v,p.
+enum class PixelWeighting {
+  // The paper's code: w_p = sqrt(Sigma_v,p) / visual_mask_scale (the training loss's precision mask
+  // over a constant). Informative pixels (those that vary in the data) weigh most; static
+  // background pixels weigh 0.
+  std_mask,
+  // The paper's text: w_p = 1 / max(Sigma_v,p, var_v_min), the inverse variance. Static background
+  // pixels (variance 0) get the largest weight 1 / var_v_min.
+  inverse_variance,
+};
+
+namespace maif_detail {
+
+// The dataset's per-joint variance, with 1 for a joint that never moved in the data (variance 0,
+// e.g. the paper's babbling holds q7 fixed): such a joint carries no information for z, and an
+// infinite precision would make the step non-finite.
+template <class T, class Model>
+constexpr JointVector<T, Model::joint_count> dataset_var_q() {
+  JointVector<T, Model::joint_count> v{};
+  for (std::size_t j = 0; j < Model::joint_count; ++j)
+    v[j] = Model::sigma_q[j] > 0 ? T(Model::sigma_q[j]) : T(1);
+  return v;
+}
+
+}  // namespace maif_detail
+
+// Defaults: the paper's values (Sec. IV-B) where it gives them, its code's otherwise; maif_tuned()
+// below is the set tuned for our network, loop rate and plant. Variances are per joint.
+template <class T, MaifModel Model>
+struct MaifParameters {
+  static constexpr std::size_t N = Model::joint_count;
+  // z update (eq. up_z)
+  T k_q = T(0.6);       // weight of the joint terms (paper k_q)
+  T k_v = T(0.1);       // weight of the image terms (paper k_v); 0 = proprioception only
+  T z_rate = T(100);    // 1/s: z += dt z_rate zdot. 100/s = the paper code's unit step per iteration
+                        // at its ~100 Hz loop
+  JointVector<T, N> var_q = maif_detail::dataset_var_q<T, Model>();  // Sigma_q [rad^2]: the
+                        // dataset's joint variances (Model::sigma_q; 0 replaced by 1), z update and action
+  PixelWeighting pixel_weighting = PixelWeighting::std_mask;
+  T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
+  T var_v_min = T(0.001);           // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
+  int visual_period = 1;            // image terms on steps with step_count % visual_period == 0
+  T k_a_v = T(0);                   // visual action weight (maif.hpp); 0 = the paper's action law
+  // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
+  JointVector<T, N> var_qdot = filled<T, N>(T(1.05));   // Sigma_qdot [rad^2/s^2] (paper code)
+  JointVector<T, N> var_mu = filled<T, N>(T(2.5));      // Sigma_mu (paper)
+  JointVector<T, N> var_muprime = filled<T, N>(T(1));   // Sigma_mu' (paper)
+  T k_mu = T(11.67);  // belief gain (paper)
+  // action
+  T k_a = T(900);     // action gain (paper)
+  T dt = T(0.001);    // control period, s
+  bool hold_action_at_limits = true;  // integrator clamping, as PAIF
+};
+
+// nullptr when usable, else a one-line reason.
+template <class T, MaifModel Model>
+const char* parameters_error(const MaifParameters<T, Model>& p) {
+  constexpr std::size_t N = Model::joint_count;
+  const JointVector<T, N>* variances[] = {&p.var_q, &p.var_qdot, &p.var_mu, &p.var_muprime};
+  for (const JointVector<T, N>* v : variances) {
+    if (!all_finite(*v)) return "MAIF variances must be finite";
+    for (const T& x : *v)
+      if (!(x > T(0))) return "MAIF variances must be > 0";
+  }
+  const JointVector<T, 9> scalars = {p.k_q, p.k_v, p.z_rate, p.visual_mask_scale, p.var_v_min, p.k_mu, p.k_a, p.dt,
+                                     p.k_a_v};
+  if (!all_finite(scalars)) return "MAIF gains, rates and dt must be finite";
+  if (p.k_q < T(0) || p.k_v < T(0)) return "MAIF weights k_q and k_v must be >= 0";
+  if (p.k_a_v < T(0)) return "MAIF visual action weight k_a_v must be >= 0";
+  if (!(p.z_rate > T(0))) return "MAIF z_rate must be > 0";
+  if (!(p.visual_mask_scale > T(0)) || !(p.var_v_min > T(0)))
+    return "MAIF visual_mask_scale and var_v_min must be > 0";
+  if (!(p.k_mu > T(0)) || !(p.k_a > T(0))) return "MAIF gains k_mu and k_a must be > 0";
+  if (!(p.dt > T(0))) return "MAIF dt must be > 0";
+  if (p.visual_period < 1) return "MAIF visual_period must be >= 1";
+  return nullptr;
+}
+
+// The MAIF tuning, in one place: the values tuned on the shipped model in the paper's sequence task on
+// this plant (README, "MAIF"), as one value for every joint. The action law then equals PAIF's
+// (Sigma_q = Sigma_qdot = 1, k_a = 700: with the dataset's joint variances, ~0.1 rad^2, the position
+// term is ten times the velocity term and the arm oscillates); z_rate 8000/s lets the belief g_q(z)
+// settle within ~50 ms; the image terms are weighted 1e-4 because the decoder's images (PSNR 24 dB)
+// are less exact than the joints: at k_v = 0.01 their mismatch biases the reached pose by 6-35 mm, at
+// 1e-3 by up to 6 mm. k_q and the beliefs' Sigma_mu, Sigma_mu', k_mu are the paper's (MaifParameters).
+// `maif sim` starts from these and its --maif-* flags replace single values (its --help prints them).
+// k_a_v = 0: the paper's proprioceptive action law (the visual action of maif.hpp is off).
+template <class T>
+struct MaifTuning {
+  T k_q = T(0.6), k_v = T(1e-4), z_rate = T(8000), k_a = T(700), k_a_v = T(0);
+  T var_q = T(1), var_qdot = T(1), var_mu = T(2.5), var_muprime = T(1), k_mu = T(11.67);
+};
+
+// MaifParameters with a tuning applied (every joint the same value), at control period dt.
+template <class T, MaifModel Model>
+MaifParameters<T, Model> tuned_parameters(const MaifTuning<T>& tuning, T dt) {
+  MaifParameters<T, Model> p;
+  p.dt = dt;
+  p.k_q = tuning.k_q;
+  p.k_v = tuning.k_v;
+  p.z_rate = tuning.z_rate;
+  p.k_a = tuning.k_a;
+  p.k_a_v = tuning.k_a_v;
+  p.k_mu = tuning.k_mu;
+  p.var_q = filled<T, Model::joint_count>(tuning.var_q);
+  p.var_qdot = filled<T, Model::joint_count>(tuning.var_qdot);
+  p.var_mu = filled<T, Model::joint_count>(tuning.var_mu);
+  p.var_muprime = filled<T, Model::joint_count>(tuning.var_muprime);
+  return p;
+}
+
+}  // namespace maif::kernel
