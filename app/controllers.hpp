@@ -50,10 +50,9 @@ struct ControllerInfo {
   bool uses_camera = false;          // default of --camera auto
 };
 
-// MAIF's run-time parameters (maif_controller.hpp); negative values select the tuned defaults.
+// MAIF's run-time parameters (maif_controller.hpp).
 struct MaifOptions {
-  std::string weights;  // the safetensors the compiled-in header came from ("" = the shipped file)
-  // Gains and variances; unset = the tuned default (maif_controller.cpp). One value for all joints.
+  // Gains and variances; unset = the kernel's tuned value (kernel::MaifTuning). One value for all joints.
   std::optional<double> k_q, k_v, z_rate, k_a, k_a_v;
   std::optional<double> var_q, var_qdot, var_mu, var_muprime, k_mu;
   int visual_period = 1;  // image terms every N controller steps

@@ -8,8 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "maif/nets/model_io.hpp"
-#include "maif/nets/sha256.hpp"
+#include "maif/nets/mvae.hpp"
 #include "maif_runtime.hpp"
 
 namespace maif::app {
@@ -17,24 +16,70 @@ namespace {
 
 constexpr std::size_t kJoints = kMaifJoints;
 
-// Defaults tuned on the shipped model in the paper's sequence task on this plant (README, "MAIF").
-// The action law then equals PAIF's (Sigma_q = Sigma_qdot = 1, k_a = 700: with the dataset's joint
-// variances, ~0.1 rad^2, the position term is ten times the velocity term and the arm oscillates);
-// z_rate 8000/s lets the belief g_q(z) settle within ~50 ms; the image terms are weighted 1e-4 because
-// the decoder's images (PSNR 24 dB) are less exact than the joints: at k_v = 0.01 their mismatch
-// biases the reached pose by 6-35 mm, at 1e-3 by up to 6 mm. Beliefs mu', mu'': the paper's Sigma_mu, Sigma_mu', k_mu.
-struct TunedDefaults {
-  double k_q = 0.6, k_v = 1e-4, z_rate = 8000, k_a = 700, var_q = 1, var_qdot = 1, var_mu = 2.5,
-         var_muprime = 1, k_mu = 11.67, k_a_v = 0;
-};
-// A given --maif-* value must be finite and not below `lowest` (gains may be 0, variances and rates
-// must be > 0: `strict`); unset means the tuned default. Never silently replaced.
-float pick(const std::optional<double>& given, double tuned, const char* flag, bool strict) {
-  if (!given) return static_cast<float>(tuned);
+// A given --maif-* value must be finite and not below 0 (gains may be 0, variances and rates must be
+// > 0: `strict`); unset means the tuned value (kernel::MaifTuning). Never silently replaced.
+void pick(const std::optional<double>& given, double& value, const char* flag, bool strict) {
+  if (!given) return;
   const double v = *given;
   if (!std::isfinite(v) || v < 0 || (strict && v == 0))
     throw std::invalid_argument(std::string(flag) + (strict ? " must be finite and > 0" : " must be finite and >= 0"));
-  return static_cast<float>(v);
+  value = v;
+}
+
+kernel::MaifTuning<float> tuning_of(const MaifOptions& o) {
+  kernel::MaifTuning<double> t;
+  pick(o.k_q, t.k_q, "--maif-k-q", false);
+  pick(o.k_v, t.k_v, "--maif-k-v", false);
+  pick(o.z_rate, t.z_rate, "--maif-z-rate", true);
+  pick(o.k_a, t.k_a, "--maif-k-a", false);
+  pick(o.var_q, t.var_q, "--maif-var-q", true);
+  pick(o.var_qdot, t.var_qdot, "--maif-var-qdot", true);
+  pick(o.var_mu, t.var_mu, "--maif-var-mu", true);
+  pick(o.var_muprime, t.var_muprime, "--maif-var-muprime", true);
+  pick(o.k_mu, t.k_mu, "--maif-k-mu", true);
+  pick(o.k_a_v, t.k_a_v, "--maif-k-a-v", false);
+  const auto f = [](double v) { return static_cast<float>(v); };
+  kernel::MaifTuning<float> out;
+  out.k_q = f(t.k_q);
+  out.k_v = f(t.k_v);
+  out.z_rate = f(t.z_rate);
+  out.k_a = f(t.k_a);
+  out.k_a_v = f(t.k_a_v);
+  out.var_q = f(t.var_q);
+  out.var_qdot = f(t.var_qdot);
+  out.var_mu = f(t.var_mu);
+  out.var_muprime = f(t.var_muprime);
+  out.k_mu = f(t.k_mu);
+  return out;
+}
+
+// The trainer's encoders (nets::Mvae, enc_v and enc_q only) with the compiled-in weights: the
+// start-up estimate z0 = enc_q(q_n) + mu_v(enc_v(I_n)) is computed with the trainer's arithmetic,
+// off the real-time path. (The kernel's own encode_latent, maif/kernel/encoder.hpp, computes the
+// same to float rounding, tests/maif; the closed loop carries a last-bit change of z0 into
+// millimetre-level changes of the reached poses, so the shipped results are kept on this one.)
+nets::Network<float> network_of(const nets::NetworkDesc& desc, const std::vector<MaifLayerParameters>& layers) {
+  if (layers.size() != desc.count) throw std::runtime_error("MAIF: the compiled-in encoders do not match nets' architecture");
+  nets::Network<float> net = nets::make_zero_network<float>(desc);
+  for (std::size_t l = 0; l < desc.count; ++l) {
+    const MaifLayerParameters& p = layers[l];
+    auto& dst = net.layers[l];
+    if (!(p.desc == desc[l]) || static_cast<std::size_t>(dst.weight.size()) != p.weight_count ||
+        static_cast<std::size_t>(dst.bias.size()) != p.bias_count)
+      throw std::runtime_error("MAIF: the compiled-in encoders do not match nets' architecture");
+    std::copy(p.weight, p.weight + p.weight_count, dst.weight.data());
+    std::copy(p.bias, p.bias + p.bias_count, dst.bias.data());
+  }
+  return net;
+}
+
+nets::Mvae<float> compiled_in_encoders(const MaifModelInfo& info, const MaifEncoders& e) {
+  nets::Mvae<float> m;
+  if (!nets::find_architecture(info.architecture, m.arch))
+    throw std::runtime_error("MAIF: unknown architecture '" + info.architecture + "'");
+  m.enc_v = network_of(m.arch.visual_encoder, e.visual);
+  m.enc_q = network_of(m.arch.proprio_encoder, e.proprio);
+  return m;
 }
 
 class MaifController final : public LoopController {
@@ -43,28 +88,15 @@ class MaifController final : public LoopController {
     info_ = MaifRuntime::model();
     if (!info_.available)
       throw std::invalid_argument("controller 'maif' needs data/weights/mvae128.safetensors at build time");
-    weights_ = o.maif.weights.empty() ? std::string(MAIF_DEFAULT_WEIGHTS) : o.maif.weights;
-    if (nets::sha256_file_hex(weights_) != info_.weights_sha256)
-      throw std::runtime_error("weights '" + weights_ + "' are not the ones compiled into the controller (" +
-                               info_.weights_file + "); rebuild after changing data/weights/");
-    trained_ = nets::load_model(weights_);
     if (o.maif.warm_up < 0) throw std::invalid_argument("--maif-warm-up must be >= 0");
     MaifRuntimeParameters p;
     p.dt = static_cast<float>(o.dt_s);
-    const TunedDefaults d;
-    p.k_q = pick(o.maif.k_q, d.k_q, "--maif-k-q", false);
-    p.k_v = pick(o.maif.k_v, d.k_v, "--maif-k-v", false);
-    p.z_rate = pick(o.maif.z_rate, d.z_rate, "--maif-z-rate", true);
-    p.k_a = pick(o.maif.k_a, d.k_a, "--maif-k-a", false);
-    p.var_q = pick(o.maif.var_q, d.var_q, "--maif-var-q", true);
-    p.var_qdot = pick(o.maif.var_qdot, d.var_qdot, "--maif-var-qdot", true);
-    p.var_mu = pick(o.maif.var_mu, d.var_mu, "--maif-var-mu", true);
-    p.var_muprime = pick(o.maif.var_muprime, d.var_muprime, "--maif-var-muprime", true);
-    p.k_mu = pick(o.maif.k_mu, d.k_mu, "--maif-k-mu", true);
-    p.k_a_v = pick(o.maif.k_a_v, d.k_a_v, "--maif-k-a-v", false);
+    p.tuning = tuning_of(o.maif);
     p.visual_period = o.maif.visual_period;
     for (std::size_t i = 0; i < kJoints; ++i) p.tau_max[i] = static_cast<float>(arm.joints[i].effort * o.tau_max_scale);
     runtime_ = std::make_unique<MaifRuntime>(p);
+    encoders_ = MaifRuntime::encoders();
+    mvae_ = compiled_in_encoders(info_, encoders_);
     frame_.assign(info_.image_size, 0.0f);
     goal_image_.assign(info_.image_size, 0.0f);
   }
@@ -83,14 +115,14 @@ class MaifController final : public LoopController {
     have_goal_image_ = true;
   }
 
-  // z0 = enc_q(q0) + enc_v(I0) with the nets encoders (deterministic, no sampling), then warm-up.
+  // z0 = enc_q(q0) + enc_v(I0) with the model's encoders (deterministic, no sampling), then warm-up.
   void reset(const plant::SensorReading& s) override {
-    const auto& norm = trained_.normalisation;
     nets::Matrix<float> joints(7, 1), image(static_cast<Eigen::Index>(info_.image_size), 1);
-    for (int k = 0; k < 7; ++k) joints(k, 0) = (static_cast<float>(s.q(k)) - norm.q_mean[k]) / norm.q_std[k];
+    for (int k = 0; k < 7; ++k)
+      joints(k, 0) = (static_cast<float>(s.q(k)) - encoders_.q_mean[k]) / encoders_.q_std[k];
     for (std::size_t p = 0; p < info_.image_size; ++p)
-      image(static_cast<Eigen::Index>(p), 0) = (frame_[p] - norm.image_mean) / norm.image_std;
-    const nets::Matrix<float> z = nets::encode(trained_.model, have_frame_ ? &image : nullptr, &joints);
+      image(static_cast<Eigen::Index>(p), 0) = (frame_[p] - encoders_.image_mean) / encoders_.image_std;
+    const nets::Matrix<float> z = nets::encode(mvae_, have_frame_ ? &image : nullptr, &joints);
     std::vector<float> z0(info_.latent_size);
     for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = z(static_cast<Eigen::Index>(i), 0);
     load(s);
@@ -104,7 +136,7 @@ class MaifController final : public LoopController {
     load(s);
     const std::array<float, kJoints> qd = joint_floats(goal);
     last_ = runtime_->step(q_.data(), qdot_.data(), image_or_null(), qd.data(), goal_image_or_null());
-    keep_prediction();
+    stepped_ = true;
     tau.resize(kJoints);
     for (std::size_t i = 0; i < kJoints; ++i) tau(static_cast<Eigen::Index>(i)) = last_.torque[i];
   }
@@ -117,14 +149,18 @@ class MaifController final : public LoopController {
   }
   double free_energy() const override { return last_.free_energy; }
   bool predicts_images() const override { return true; }
-  std::span<const float> predicted_image() const override { return predicted_; }
+  // The kernel's own g_v(z) buffer (no per-step copy); nothing before the first step.
+  std::span<const float> predicted_image() const override {
+    if (!stepped_) return {};
+    return {runtime_->predicted_image(), info_.image_size};
+  }
   double image_error() const override { return last_.image_error; }
 
   bool can_imagine() const override { return true; }
   void imagine(const Eigen::VectorXd& goal, Eigen::VectorXd& mu, double& goal_image_error) override {
     const std::array<float, kJoints> qd = joint_floats(goal);
     last_ = runtime_->imagine(qd.data(), goal_image_or_null());
-    keep_prediction();
+    stepped_ = true;
     belief(mu);
     goal_image_error = last_.goal_image_error;
   }
@@ -141,18 +177,15 @@ class MaifController final : public LoopController {
   }
   const float* image_or_null() const { return have_frame_ ? frame_.data() : nullptr; }
   const float* goal_image_or_null() const { return have_goal_image_ ? goal_image_.data() : nullptr; }
-  void keep_prediction() {
-    if (last_.predicted_image) predicted_.assign(last_.predicted_image, last_.predicted_image + info_.image_size);
-  }
 
   MaifOptions options_;
   MaifModelInfo info_;
-  std::string weights_;
-  nets::TrainedModel trained_;
+  MaifEncoders encoders_;
+  nets::Mvae<float> mvae_;
   std::unique_ptr<MaifRuntime> runtime_;
   std::array<float, kJoints> q_{}, qdot_{};
-  std::vector<float> frame_, goal_image_, predicted_;
-  bool have_frame_ = false, have_goal_image_ = false;
+  std::vector<float> frame_, goal_image_;
+  bool have_frame_ = false, have_goal_image_ = false, stepped_ = false;
   MaifStepResult last_{};
 };
 

@@ -1,6 +1,8 @@
 #include "maif_runtime.hpp"
 
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #if defined(MAIF_MODEL_HEADER)
 #include "maif/kernel/maif.hpp"
@@ -13,15 +15,15 @@ namespace maif::app {
 
 using Model = MAIF_MODEL_TYPE;
 using Kernel = kernel::Maif<float, Model>;
+static_assert(kernel::MaifStartupModel<Model>);
 static_assert(Model::joint_count == kMaifJoints);
 
 struct MaifRuntime::Impl {
-  kernel::MaifParameters<float, Model> parameters;
   Kernel kernel;
   typename Kernel::State state{};
   typename Kernel::Workspace workspace{};
   Impl(const kernel::MaifParameters<float, Model>& p, const kernel::JointLimits<float, kMaifJoints>& l)
-      : parameters(p), kernel(p, l) {}
+      : kernel(p, l) {}
 };
 
 namespace {
@@ -31,7 +33,6 @@ MaifStepResult to_result(const typename Kernel::Output& o) {
     r.torque[i] = o.torque[i];
     r.mu[i] = o.mu[i];
   }
-  r.predicted_image = o.predicted_image;
   r.image_error = o.image_error;
   r.goal_image_error = o.goal_image_error;
   r.free_energy = o.free_energy;
@@ -46,23 +47,37 @@ kernel::JointSensors<float, kMaifJoints> sensors(const float* q, const float* qd
   }
   return s;
 }
+template <class Layers>
+std::vector<MaifLayerParameters> layer_parameters() {
+  std::vector<MaifLayerParameters> out;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (
+        [&] {
+          using L = std::tuple_element_t<I, Layers>;
+          MaifLayerParameters p;
+          p.desc = L::desc;
+          if constexpr (L::desc.has_parameters()) {
+            p.weight = L::weight;
+            p.weight_count = std::size(L::weight);
+            p.bias = L::bias;
+            p.bias_count = std::size(L::bias);
+          }
+          out.push_back(p);
+        }(),
+        ...);
+  }(std::make_index_sequence<std::tuple_size_v<Layers>>{});
+  return out;
+}
+kernel::MaifGoal<float, kMaifJoints> goal(const float* q_goal, const float* goal_image) {
+  kernel::MaifGoal<float, kMaifJoints> g;
+  for (std::size_t i = 0; i < kMaifJoints; ++i) g.q[i] = q_goal[i];
+  g.image = goal_image;
+  return g;
+}
 }  // namespace
 
 MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
-  kernel::MaifParameters<float, Model> p;
-  p.dt = in.dt;
-  if (in.k_q >= 0) p.k_q = in.k_q;
-  if (in.k_v >= 0) p.k_v = in.k_v;
-  if (in.z_rate >= 0) p.z_rate = in.z_rate;
-  if (in.k_a >= 0) p.k_a = in.k_a;
-  if (in.k_mu >= 0) p.k_mu = in.k_mu;
-  if (in.k_a_v >= 0) p.k_a_v = in.k_a_v;
-  for (std::size_t i = 0; i < kMaifJoints; ++i) {
-    if (in.var_q >= 0) p.var_q[i] = in.var_q;
-    if (in.var_qdot >= 0) p.var_qdot[i] = in.var_qdot;
-    if (in.var_mu >= 0) p.var_mu[i] = in.var_mu;
-    if (in.var_muprime >= 0) p.var_muprime[i] = in.var_muprime;
-  }
+  kernel::MaifParameters<float, Model> p = kernel::tuned_parameters<float, Model>(in.tuning, in.dt);
   p.visual_period = in.visual_period;
   if (const char* e = kernel::parameters_error(p)) throw std::invalid_argument(e);
   kernel::JointLimits<float, kMaifJoints> limits;
@@ -89,10 +104,18 @@ MaifModelInfo MaifRuntime::model() {
   return m;
 }
 
-float MaifRuntime::k_q() const { return impl_->parameters.k_q; }
-float MaifRuntime::k_v() const { return impl_->parameters.k_v; }
-float MaifRuntime::z_rate() const { return impl_->parameters.z_rate; }
-float MaifRuntime::k_a() const { return impl_->parameters.k_a; }
+MaifEncoders MaifRuntime::encoders() {
+  MaifEncoders e;
+  e.visual = layer_parameters<typename Model::visual_encoder>();
+  e.proprio = layer_parameters<typename Model::proprio_encoder>();
+  for (std::size_t i = 0; i < kMaifJoints; ++i) {
+    e.q_mean[i] = Model::q_mean[i];
+    e.q_std[i] = Model::q_std[i];
+  }
+  e.image_mean = Model::image_mean;
+  e.image_std = Model::image_std;
+  return e;
+}
 
 void MaifRuntime::reset(const float* z0, const float* q, const float* qdot) {
   impl_->kernel.reset(impl_->state, z0, sensors(q, qdot));
@@ -104,18 +127,15 @@ void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image,
 
 MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float* image, const float* q_goal,
                                  const float* goal_image) {
-  kernel::MaifGoal<float, kMaifJoints> g;
-  for (std::size_t i = 0; i < kMaifJoints; ++i) g.q[i] = q_goal[i];
-  g.image = goal_image;
-  return to_result(impl_->kernel.step(impl_->state, impl_->workspace, sensors(q, qdot), image, g));
+  return to_result(
+      impl_->kernel.step(impl_->state, impl_->workspace, sensors(q, qdot), image, goal(q_goal, goal_image)));
 }
 
 MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image) {
-  kernel::MaifGoal<float, kMaifJoints> g;
-  for (std::size_t i = 0; i < kMaifJoints; ++i) g.q[i] = q_goal[i];
-  g.image = goal_image;
-  return to_result(impl_->kernel.imagine(impl_->state, impl_->workspace, g));
+  return to_result(impl_->kernel.imagine(impl_->state, impl_->workspace, goal(q_goal, goal_image)));
 }
+
+const float* MaifRuntime::predicted_image() const { return impl_->workspace.visual.output(); }
 
 #else
 
@@ -124,14 +144,12 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters&) {
   throw std::runtime_error("controller 'maif' needs data/weights/mvae128.safetensors at build time");
 }
 MaifModelInfo MaifRuntime::model() { return {}; }
-float MaifRuntime::k_q() const { return 0; }
-float MaifRuntime::k_v() const { return 0; }
-float MaifRuntime::z_rate() const { return 0; }
-float MaifRuntime::k_a() const { return 0; }
+MaifEncoders MaifRuntime::encoders() { return {}; }
 void MaifRuntime::reset(const float*, const float*, const float*) {}
 void MaifRuntime::warm_up(const float*, const float*, const float*, int) {}
 MaifStepResult MaifRuntime::step(const float*, const float*, const float*, const float*, const float*) { return {}; }
 MaifStepResult MaifRuntime::imagine(const float*, const float*) { return {}; }
+const float* MaifRuntime::predicted_image() const { return nullptr; }
 
 #endif
 

@@ -3,10 +3,16 @@
 // templates): maif_runtime.cpp is the one translation unit built with the kernel's fast flags
 // (maif_kernel_fast: -O3 and the host's vector instruction set), and nothing that crosses this
 // interface depends on those flags. The shape is that of a C ABI for embedding the controller.
+// Everything the controller needs is in the generated model (its decoders, encoders, normalisation
+// and variances), compiled in: no weights file is read at run time.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include "maif/kernel/layer_desc.hpp"
+#include "maif/kernel/maif_parameters.hpp"
 
 namespace maif::app {
 
@@ -19,10 +25,26 @@ struct MaifModelInfo {
   std::uint64_t decoder_multiply_adds = 0;
 };
 
+// One layer's parameters as the compiled-in model holds them (PyTorch layout, read-only data of the
+// model's object file), for code outside the real-time step that runs a network itself.
+struct MaifLayerParameters {
+  kernel::LayerDesc desc{};
+  const float* weight = nullptr;
+  std::size_t weight_count = 0;
+  const float* bias = nullptr;
+  std::size_t bias_count = 0;
+};
+
+// The compiled-in encoders and the normalisation of their inputs (the start-up estimate of z).
+struct MaifEncoders {
+  std::vector<MaifLayerParameters> visual, proprio;
+  float q_mean[kMaifJoints] = {}, q_std[kMaifJoints] = {};
+  float image_mean = 0, image_std = 1;
+};
+
 struct MaifRuntimeParameters {
   float dt = 0.001f;
-  float k_q = -1, k_v = -1, z_rate = -1, k_a = -1, k_a_v = -1;  // < 0: the kernel's defaults
-  float var_q = -1, var_qdot = -1, var_mu = -1, var_muprime = -1, k_mu = -1;  // one value for every joint
+  kernel::MaifTuning<float> tuning{};  // gains and variances (one value for every joint)
   int visual_period = 1;
   float tau_max[kMaifJoints] = {87, 87, 87, 87, 12, 12, 12};
   float dtau_max = 1000;
@@ -31,7 +53,6 @@ struct MaifRuntimeParameters {
 struct MaifStepResult {
   float torque[kMaifJoints] = {};
   float mu[kMaifJoints] = {};        // g_q(z), rad
-  const float* predicted_image = nullptr;  // g_v(z), image_size values, valid until the next call
   float image_error = 0, goal_image_error = 0, free_energy = 0;
   bool fault = false;
 };
@@ -45,17 +66,18 @@ class MaifRuntime {
   MaifRuntime& operator=(const MaifRuntime&) = delete;
 
   static MaifModelInfo model();
-  float k_q() const;  // the parameters in force (defaults resolved)
-  float k_v() const;
-  float z_rate() const;
-  float k_a() const;
+  static MaifEncoders encoders();
 
+  // z = z0 (latent_size values, the start-up estimate), mu' = qdot, mu'' = 0, u = 0.
   void reset(const float* z0, const float* q, const float* qdot);
   void warm_up(const float* q, const float* qdot, const float* image, int iterations);
   // image / goal_image: image_size values in [0,1] or nullptr.
   MaifStepResult step(const float* q, const float* qdot, const float* image, const float* q_goal,
                       const float* goal_image);
   MaifStepResult imagine(const float* q_goal, const float* goal_image);
+  // g_v(z) of the last visual step (image_size values in the kernel's workspace, valid until the next
+  // call): read it when it is needed, no copy is made per step.
+  const float* predicted_image() const;
 
  private:
   struct Impl;

@@ -11,6 +11,7 @@
 #include "commands.hpp"
 #include "controllers.hpp"
 #include "maif_controller.hpp"
+#include "maif/kernel/maif_parameters.hpp"
 #include "maif/plant/arm_description.hpp"
 #include "maif/plant/plant.hpp"
 #include "sim_loop.hpp"
@@ -278,25 +279,33 @@ void add_sim_command(CLI::App& app) {
                   "normal, or imagine: the paper's mental simulation (MAIF's belief driven by the goal terms "
                   "alone, no robot); writes the imagined joint and goal-image errors")
       ->capture_default_str();
-  sim->add_option("--maif-k-q", flags->maif.k_q, "MAIF weight of the joint terms in the z update (default 0.6)");
-  sim->add_option("--maif-k-v", flags->maif.k_v, "MAIF weight of the image terms (default 1e-4; 0: proprioception only)");
-  sim->add_option("--maif-z-rate", flags->maif.z_rate, "MAIF z learning rate [1/s] (default 8000)");
-  sim->add_option("--maif-k-a", flags->maif.k_a, "MAIF action gain (default 700)");
+  // The defaults printed are the kernel's one MAIF tuning (kernel::MaifTuning).
+  const kernel::MaifTuning<double> tuned;
+  const auto dflt = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, " (default %g)", v);
+    return std::string(buf);
+  };
+  sim->add_option("--maif-k-q", flags->maif.k_q, "MAIF weight of the joint terms in the z update" + dflt(tuned.k_q));
+  sim->add_option("--maif-k-v", flags->maif.k_v,
+                  "MAIF weight of the image terms (0: proprioception only)" + dflt(tuned.k_v));
+  sim->add_option("--maif-z-rate", flags->maif.z_rate, "MAIF z learning rate [1/s]" + dflt(tuned.z_rate));
+  sim->add_option("--maif-k-a", flags->maif.k_a, "MAIF action gain" + dflt(tuned.k_a));
   sim->add_option("--maif-k-a-v", flags->maif.k_a_v,
-                  "MAIF visual action weight: the image error also drives the torque (default 0: the paper's "
-                  "proprioceptive action law)");
-  sim->add_option("--maif-var-q", flags->maif.var_q, "MAIF Sigma_q [rad^2], all joints (default 1)");
-  sim->add_option("--maif-var-qdot", flags->maif.var_qdot, "MAIF Sigma_qdot [(rad/s)^2], all joints (default 1)");
-  sim->add_option("--maif-var-mu", flags->maif.var_mu, "MAIF Sigma_mu, all joints (default 2.5)");
-  sim->add_option("--maif-var-muprime", flags->maif.var_muprime, "MAIF Sigma_mu', all joints (default 1)");
-  sim->add_option("--maif-k-mu", flags->maif.k_mu, "MAIF belief gain k_mu (default 11.67)");
+                  "MAIF visual action weight: the image error also drives the torque (0: the paper's "
+                  "proprioceptive action law)" + dflt(tuned.k_a_v));
+  sim->add_option("--maif-var-q", flags->maif.var_q, "MAIF Sigma_q [rad^2], all joints" + dflt(tuned.var_q));
+  sim->add_option("--maif-var-qdot", flags->maif.var_qdot,
+                  "MAIF Sigma_qdot [(rad/s)^2], all joints" + dflt(tuned.var_qdot));
+  sim->add_option("--maif-var-mu", flags->maif.var_mu, "MAIF Sigma_mu, all joints" + dflt(tuned.var_mu));
+  sim->add_option("--maif-var-muprime", flags->maif.var_muprime,
+                  "MAIF Sigma_mu', all joints" + dflt(tuned.var_muprime));
+  sim->add_option("--maif-k-mu", flags->maif.k_mu, "MAIF belief gain k_mu" + dflt(tuned.k_mu));
   sim->add_option("--maif-visual-period", flags->maif.visual_period,
                   "MAIF: run the image terms every N controller steps")
       ->capture_default_str();
   sim->add_option("--maif-warm-up", flags->maif.warm_up, "MAIF start-up iterations without action (the paper: 300)")
       ->capture_default_str();
-  sim->add_option("--maif-weights", flags->maif.weights,
-                  "The weights the MAIF kernel was built from (checked by SHA-256); default: the shipped file");
   sim->add_option("--plots", flags->plots, "Write the figures (PNG + SVG, gnuplot): on|off")->capture_default_str();
   sim->callback([flags, sim] {
     flags->q0_given = sim->count("--q0") > 0;

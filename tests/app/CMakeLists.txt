@@ -1,3 +1,8 @@
+# tests of the app library (app/) and of the `maif` command line.
+# The loop's reach metrics and figures (maif_app_reports): fast, also under the sanitizers.
+maif_add_doctest(NAME app_report_tests SOURCES test_reach_metrics.cpp test_plots.cpp LIBS maif_app_reports
+                 LABELS sanitize)
+
 maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp)
 maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp)
 add_dependencies(test_reaching maif)

@@ -4,7 +4,10 @@
 // (mental simulation), its belief reaches the goals faster than the real arm does.
 #include <doctest/doctest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <utility>
@@ -53,12 +56,22 @@ TEST_CASE("mental simulation: the imagined joints reach the goals, faster than t
   CHECK(imagined["max_joint_drift_rad"].get<double>() == 0.0);  // the robot did not move
 }
 
-TEST_CASE("MAIF refuses weights other than the compiled-in ones") {
-  const fs::path other = fs::temp_directory_path() / "maif_other_weights.safetensors";
-  std::ofstream(other) << "not the shipped weights";
-  const auto r = run_maif("sim --controller maif --maif-weights " + other.string() + " --out /tmp/maif_other");
-  CHECK(r.exit_code != 0);
-  CHECK(r.err.find("not the ones compiled into the controller") != std::string::npos);
+TEST_CASE("MAIF runs from a copied binary in another directory: the model is compiled in, no weights file") {
+  // The executable names no weights file of this tree: the generated model's object file holds them.
+  const std::string exe = slurp(MAIF_EXE);
+  REQUIRE(!exe.empty());
+  CHECK(exe.find(std::string(MAIF_SOURCE_DIR) + "/data/weights") == std::string::npos);
+  CHECK(exe.find(std::string(MAIF_BINARY_DIR) + "/generated/weights") == std::string::npos);
+  const fs::path dir = fs::temp_directory_path() / ("maif_installed_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path copy = dir / "maif";
+  fs::copy_file(MAIF_EXE, copy, fs::copy_options::overwrite_existing);
+  const std::string cmd = "cd \"" + dir.string() + "\" && ./maif sim --controller maif --task hold --duration 0.05 "
+                          "--plots off --out run > out.txt 2> err.txt";
+  CHECK(std::system(cmd.c_str()) == 0);
+  const auto s = nlohmann::json::parse(slurp(dir / "run" / "summary.json"));
+  CHECK(s["faults"] == 0);
+  CHECK(s["steps"] == 50);
 }
 
 TEST_CASE("MAIF gains and variances: a NaN, a negative or a zero variance is an error, not the default") {

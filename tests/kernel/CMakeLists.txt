@@ -11,11 +11,3 @@ maif_add_doctest(NAME kernel_tests
           test_custom_scalar.cpp
   LIBS maif_kernel maif_kernel_no_exceptions
   LABELS sanitize)
-
-# app/reach_metrics and app/plots (pure support code of the `maif sim` loop), compiled in directly.
-maif_add_doctest(NAME app_support_tests
-  SOURCES test_reach_metrics.cpp test_plots.cpp
-          ${CMAKE_CURRENT_SOURCE_DIR}/../../app/reach_metrics.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../../app/plots.cpp
-  LIBS Eigen3::Eigen nlohmann_json::nlohmann_json
-  LABELS sanitize)
-target_include_directories(app_support_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../app)
