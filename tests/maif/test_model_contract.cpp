@@ -28,7 +28,8 @@ struct TinyModel {
   static constexpr float q_mean[7] = {0.1f, -0.2f, 0, -1, 0, 1, 0.2f};
   static constexpr float q_std[7] = {0.5f, 0.4f, 0.3f, 0.6f, 0.5f, 0.4f, 0.3f};
   static constexpr float sigma_q[7] = {0.1f, 0.1f, 0.2f, 0.1f, 0.3f, 0.1f, 0};
-  static constexpr std::array<float, 16> sigma_v = maif::test::seeded_values<16>(54, 0.01f);
+  static constexpr float sigma_v[16] = {0, 0.01f, 0.02f, 0.005f, 0.01f, 0, 0.03f, 0.01f,
+                                       0.02f, 0.01f, 0, 0.004f, 0.01f, 0.02f, 0.01f, 0};  // variances >= 0
   using visual_decoder = TinyVisual;
   using proprio_decoder = TinyProprio;
 };
