@@ -8,7 +8,9 @@ target_link_libraries(maif_app_reports PUBLIC Eigen3::Eigen nlohmann_json::nlohm
 
 add_library(maif_app STATIC
   babbling.cpp
+  closed_loop.cpp
   controllers.cpp
+  loop_observers.cpp
   maif_controller.cpp
   reach_tasks.cpp
   sim_loop.cpp)

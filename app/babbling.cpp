@@ -10,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "closed_loop.hpp"
 #include "controllers.hpp"
 #include "maif/plant/camera.hpp"
 #include "maif/plant/gaussian_noise.hpp"
@@ -18,42 +19,57 @@
 namespace maif::app {
 namespace {
 
-void run_chunk(const BabblingConfig& cfg, int chunk, plant::Plant& p,
-               plant::Camera& camera, LoopController& controller, nets::Dataset& out,
-               std::atomic<std::size_t>& done) {
+// Fills rows [first, last) of the dataset: every sample_steps-th plant period, (q, qdot) and the
+// camera's image of the arm at that instant.
+class DatasetRecorder final : public LoopObserver {
+ public:
+  DatasetRecorder(nets::Dataset& out, plant::Camera& camera, std::size_t first, long sample_steps,
+                  std::atomic<std::size_t>& done)
+      : out_(out), camera_(camera), row_(first), sample_steps_(sample_steps), done_(done) {}
+  void step(const LoopStep& s) override {
+    if (++k_ % sample_steps_ != 0) return;
+    const auto& st = s.plant->state();
+    if (!st.q.allFinite()) throw std::runtime_error("babbling: the simulation diverged");
+    for (int i = 0; i < 7; ++i) {
+      out_.q[row_ * 7 + i] = static_cast<float>(st.q(i));
+      out_.qdot[row_ * 7 + i] = static_cast<float>(st.qdot(i));
+    }
+    camera_.render(s.plant->link_poses());
+    camera_.read(std::span<std::uint8_t>(out_.images.data() + row_ * out_.image_size(), out_.image_size()));
+    ++row_;
+    done_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+ private:
+  nets::Dataset& out_;
+  plant::Camera& camera_;
+  std::size_t row_;
+  long sample_steps_, k_ = 0;
+  std::atomic<std::size_t>& done_;
+};
+
+// One chunk: from home, a new uniform goal in the box every goal_time, the closed loop run until the
+// chunk's rows are filled.
+void run_chunk(const BabblingConfig& cfg, int chunk, plant::Plant& p, plant::Camera& camera,
+               LoopController& controller, nets::Dataset& out, std::atomic<std::size_t>& done) {
   const std::size_t first = static_cast<std::size_t>(chunk) * cfg.chunk_samples;
   const std::size_t last = std::min<std::size_t>(first + cfg.chunk_samples, cfg.samples);
   // splitmix-style mixing inside GaussianNoise makes (seed, chunk) streams independent.
   plant::GaussianNoise rng(cfg.seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(chunk) + 1);
-  p.reset(home_pose());
-  controller.reset(p.sensors());
   const double dt = p.config().control_period_s;
   const long goal_steps = std::max(1L, std::lround(cfg.goal_time_s / dt));
   const long sample_steps = std::max(1L, std::lround(cfg.sample_interval_s / dt));
-  Eigen::VectorXd goal = home_pose(), tau = Eigen::VectorXd::Zero(7);
-  std::vector<float> pixels(camera.pixel_count());
-  std::size_t row = first;
-  for (long k = 0; row < last; ++k) {
-    if (k % goal_steps == 0) {
-      double u[7];
-      for (double& x : u) x = rng.uniform01();
-      goal = cfg.box.sample(u);
-    }
-    controller.compute(p.sensors(), goal, tau);
-    p.step(tau);
-    if ((k + 1) % sample_steps == 0) {
-      const auto& st = p.state();
-      if (!st.q.allFinite()) throw std::runtime_error("babbling: the simulation diverged");
-      for (int i = 0; i < 7; ++i) {
-        out.q[row * 7 + i] = static_cast<float>(st.q(i));
-        out.qdot[row * 7 + i] = static_cast<float>(st.qdot(i));
-      }
-      camera.render(p.link_poses());
-      camera.read(std::span<std::uint8_t>(out.images.data() + row * out.image_size(), out.image_size()));
-      ++row;
-      done.fetch_add(1, std::memory_order_relaxed);
-    }
+  const long steps = static_cast<long>(last - first) * sample_steps;
+  Episode episode{home_pose(), {}, static_cast<double>(steps) * dt};
+  for (long k = 0; k < steps; k += goal_steps) {
+    double u[7];
+    for (double& x : u) x = rng.uniform01();
+    episode.goals.push_back(GoalSegment{static_cast<double>(k) * dt, cfg.box.sample(u)});
   }
+  ClosedLoop loop(p, controller, LoopOptions{});
+  DatasetRecorder recorder(out, camera, first, sample_steps, done);
+  loop.add(recorder);
+  loop.run(episode);
 }
 
 }  // namespace

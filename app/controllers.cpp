@@ -43,9 +43,10 @@ kernel::JointLimits<double, kJoints> limits_of(const plant::ArmDescription& arm,
 
 class ZeroTorque final : public LoopController {
  public:
-  void reset(const plant::SensorReading&) override {}
-  void compute(const plant::SensorReading& s, const Eigen::VectorXd&, Eigen::VectorXd& tau) override {
+  void reset(const plant::SensorReading&, const Vision&) override {}
+  bool step(const plant::SensorReading& s, const Eigen::VectorXd&, const Vision&, Eigen::VectorXd& tau) override {
     tau.setZero(s.q.size());
+    return false;
   }
 };
 
@@ -53,17 +54,18 @@ class PaifController final : public LoopController {
  public:
   PaifController(const plant::ArmDescription& arm, const ControllerOptions& o)
       : paif_(parameters(o), limits_of(arm, o)) {}
-  void reset(const plant::SensorReading& s) override { paif_.reset(state_, to_kernel(s)); }
-  void compute(const plant::SensorReading& s, const Eigen::VectorXd& goal, Eigen::VectorXd& tau) override {
-    const auto out = paif_.step(state_, to_kernel(s), to_kernel(goal));
-    faulted_ = out.status.fault();
-    free_energy_ = out.free_energy;
-    from_kernel(out.torque, tau);
+  void reset(const plant::SensorReading& s, const Vision&) override {
+    paif_.reset(state_, to_kernel(s));
+    from_kernel(state_.mu, belief_.mu);
   }
-  bool last_step_faulted() const override { return faulted_; }
-  bool has_belief() const override { return true; }
-  void belief(Eigen::VectorXd& mu) const override { from_kernel(state_.mu, mu); }
-  double free_energy() const override { return free_energy_; }
+  bool step(const plant::SensorReading& s, const Eigen::VectorXd& goal, const Vision&, Eigen::VectorXd& tau) override {
+    const auto out = paif_.step(state_, to_kernel(s), to_kernel(goal));
+    belief_.free_energy = out.free_energy;
+    from_kernel(state_.mu, belief_.mu);
+    from_kernel(out.torque, tau);
+    return out.status.fault();
+  }
+  const BeliefView* belief() const override { return &belief_; }
 
  private:
   static kernel::PaifParameters<double, kJoints> parameters(const ControllerOptions& o) {
@@ -74,20 +76,18 @@ class PaifController final : public LoopController {
   }
   kernel::Paif<double, kJoints> paif_;
   kernel::PaifState<double, kJoints> state_{};
-  bool faulted_ = false;
-  double free_energy_ = 0.0;
+  BeliefView belief_;
 };
 
 class BpcController final : public LoopController {
  public:
   BpcController(const plant::ArmDescription& arm, const ControllerOptions& o) : bpc_(parameters(o), limits_of(arm, o)) {}
-  void reset(const plant::SensorReading& s) override { bpc_.reset(state_, to_kernel(s)); }
-  void compute(const plant::SensorReading& s, const Eigen::VectorXd& goal, Eigen::VectorXd& tau) override {
+  void reset(const plant::SensorReading& s, const Vision&) override { bpc_.reset(state_, to_kernel(s)); }
+  bool step(const plant::SensorReading& s, const Eigen::VectorXd& goal, const Vision&, Eigen::VectorXd& tau) override {
     const auto out = bpc_.step(state_, to_kernel(s), to_kernel(goal));
-    faulted_ = out.status.fault();
     from_kernel(out.torque, tau);
+    return out.status.fault();
   }
-  bool last_step_faulted() const override { return faulted_; }
 
  private:
   static kernel::BpcParameters<double, kJoints> parameters(const ControllerOptions& o) {
@@ -99,7 +99,6 @@ class BpcController final : public LoopController {
   }
   kernel::Bpc<double, kJoints> bpc_;
   kernel::BpcState<double, kJoints> state_{};
-  bool faulted_ = false;
 };
 
 }  // namespace

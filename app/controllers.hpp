@@ -1,6 +1,8 @@
 #pragma once
-// The controllers `maif sim --controller NAME` can close the loop with. Each adapts a kernel (kernel/)
-// to the plant's dynamic-size sensor readings; the virtual call is here, in the app, never in a kernel.
+// What a controller is to the closed loop (closed_loop.hpp): a step from the joint sensors, the goal
+// and what the camera sees to a torque, plus an optional read-only view of its beliefs. The
+// controllers `maif sim --controller NAME` can close the loop with each adapt a kernel (kernel/) to
+// the plant's dynamic-size sensor readings; the virtual call is here, in the app, never in a kernel.
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
@@ -12,35 +14,45 @@
 
 namespace maif::app {
 
+// The camera's side of one control period; both empty without a camera in the loop.
+struct Vision {
+  std::span<const float> frame;       // the latest frame (H x W, [0,1]), captured at or before now
+  std::span<const float> goal_image;  // the camera's view of the arm at the goal pose; empty before
+                                      // the first goal
+};
+
+// An active-inference controller's beliefs after its last step.
+struct BeliefView {
+  Eigen::VectorXd mu;         // about the joint angles, rad
+  double free_energy = 0.0;
+  // Controllers with a visual generative model: g_v(z) of the last visual step (empty before the
+  // first step) and its mean squared error against the camera image.
+  bool predicts_images = false;
+  std::span<const float> predicted_image;
+  double image_error = 0.0;
+};
+
 class LoopController {
  public:
   virtual ~LoopController() = default;
-  virtual void reset(const plant::SensorReading& first) = 0;
-  // Torque (gravity excluded) for one controller period towards the joint goal `goal`.
-  virtual void compute(const plant::SensorReading& sensors, const Eigen::VectorXd& goal, Eigen::VectorXd& tau) = 0;
-  virtual bool last_step_faulted() const { return false; }
-  // Controllers that see the camera: frames arrive at the camera's rate (the latest is passed once, right
-  // after it was captured; before reset() for the first one) and each goal comes with its goal image,
-  // the camera's view of the arm at the goal pose (before the first compute() under that goal).
-  virtual bool uses_camera() const { return false; }
-  virtual void on_frame(std::span<const float> /*image*/, double /*time_s*/) {}
-  virtual void on_goal_image(std::span<const float> /*goal_image*/) {}
-  // Active-inference controllers: the belief mu about the joint angles and the free energy.
-  virtual bool has_belief() const { return false; }
-  virtual void belief(Eigen::VectorXd& mu) const { mu.resize(0); }
-  virtual double free_energy() const { return 0.0; }
-  // Controllers with a visual generative model: the last predicted image g_v(z) and its mean squared
-  // error against the camera image.
-  virtual bool predicts_images() const { return false; }
-  virtual std::span<const float> predicted_image() const { return {}; }
-  virtual double image_error() const { return 0.0; }
-  // Mental simulation (the paper's "imagined" run): one belief update with the goal terms only, no
-  // sensors and no action; returns the imagined joints mu and the goal image error.
-  virtual bool can_imagine() const { return false; }
-  virtual void imagine(const Eigen::VectorXd& /*goal*/, Eigen::VectorXd& mu, double& goal_image_error) {
-    mu.resize(0);
-    goal_image_error = 0.0;
-  }
+  // The start of an episode, from the first sensation.
+  virtual void reset(const plant::SensorReading& first, const Vision& vision) = 0;
+  // Torque (gravity excluded) for one controller period towards the joint goal `goal`. Returns true
+  // when the kernel flagged a fault (tau is then the kernel's held safe torque).
+  virtual bool step(const plant::SensorReading& sensors, const Eigen::VectorXd& goal, const Vision& vision,
+                    Eigen::VectorXd& tau) = 0;
+  // Active-inference controllers: their beliefs after the last step; nullptr for the others.
+  virtual const BeliefView* belief() const { return nullptr; }
+};
+
+// The paper's mental simulation ("imagined" run), for controllers with a generative model: one belief
+// update with the goal terms only, no sensors and no action.
+class MentalSimulation {
+ public:
+  virtual ~MentalSimulation() = default;
+  // The imagined beliefs (mu: the imagined joints) and the goal-image error of this update.
+  virtual const BeliefView& imagine(const Eigen::VectorXd& goal, std::span<const float> goal_image,
+                                    double& goal_image_error) = 0;
 };
 
 struct ControllerInfo {

@@ -82,7 +82,7 @@ nets::Mvae<float> compiled_in_encoders(const MaifModelInfo& info, const MaifEnco
   return m;
 }
 
-class MaifController final : public LoopController {
+class MaifController final : public LoopController, public MentalSimulation {
  public:
   MaifController(const plant::ArmDescription& arm, const ControllerOptions& o) : options_(o.maif) {
     info_ = MaifRuntime::model();
@@ -97,72 +97,53 @@ class MaifController final : public LoopController {
     runtime_ = std::make_unique<MaifRuntime>(p);
     encoders_ = MaifRuntime::encoders();
     mvae_ = compiled_in_encoders(info_, encoders_);
-    frame_.assign(info_.image_size, 0.0f);
-    goal_image_.assign(info_.image_size, 0.0f);
-  }
-
-  bool uses_camera() const override { return true; }
-  void on_frame(std::span<const float> image, double) override {
-    if (image.size() != frame_.size())
-      throw std::invalid_argument("MAIF: the camera image has " + std::to_string(image.size()) +
-                                  " pixels, the model expects " + std::to_string(frame_.size()) + " (--image-size)");
-    std::copy(image.begin(), image.end(), frame_.begin());
-    have_frame_ = true;
-  }
-  void on_goal_image(std::span<const float> image) override {
-    if (image.size() != goal_image_.size()) throw std::invalid_argument("MAIF: goal image size mismatch");
-    std::copy(image.begin(), image.end(), goal_image_.begin());
-    have_goal_image_ = true;
+    belief_.mu = Eigen::VectorXd::Zero(kJoints);
+    belief_.predicts_images = true;
   }
 
   // z0 = enc_q(q0) + enc_v(I0) with the model's encoders (deterministic, no sampling), then warm-up.
-  void reset(const plant::SensorReading& s) override {
-    nets::Matrix<float> joints(7, 1), image(static_cast<Eigen::Index>(info_.image_size), 1);
+  void reset(const plant::SensorReading& s, const Vision& vision) override {
+    const float* image = image_of(vision.frame, "camera image");
+    nets::Matrix<float> joints(7, 1), image_n(static_cast<Eigen::Index>(info_.image_size), 1);
     for (int k = 0; k < 7; ++k)
       joints(k, 0) = (static_cast<float>(s.q(k)) - encoders_.q_mean[k]) / encoders_.q_std[k];
-    for (std::size_t p = 0; p < info_.image_size; ++p)
-      image(static_cast<Eigen::Index>(p), 0) = (frame_[p] - encoders_.image_mean) / encoders_.image_std;
-    const nets::Matrix<float> z = nets::encode(mvae_, have_frame_ ? &image : nullptr, &joints);
+    if (image)
+      for (std::size_t p = 0; p < info_.image_size; ++p)
+        image_n(static_cast<Eigen::Index>(p), 0) = (image[p] - encoders_.image_mean) / encoders_.image_std;
+    const nets::Matrix<float> z = nets::encode(mvae_, image ? &image_n : nullptr, &joints);
     std::vector<float> z0(info_.latent_size);
     for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = z(static_cast<Eigen::Index>(i), 0);
     load(s);
     runtime_->reset(z0.data(), q_.data(), qdot_.data());
-    if (options_.warm_up > 0) runtime_->warm_up(q_.data(), qdot_.data(), image_or_null(), options_.warm_up);
-    last_ = {};
-    std::copy(q_.begin(), q_.end(), last_.mu);
+    if (options_.warm_up > 0) runtime_->warm_up(q_.data(), qdot_.data(), image, options_.warm_up);
+    MaifStepResult start{};
+    std::copy(q_.begin(), q_.end(), start.mu);
+    keep(start);
   }
 
-  void compute(const plant::SensorReading& s, const Eigen::VectorXd& goal, Eigen::VectorXd& tau) override {
+  bool step(const plant::SensorReading& s, const Eigen::VectorXd& goal, const Vision& vision,
+            Eigen::VectorXd& tau) override {
     load(s);
     const std::array<float, kJoints> qd = joint_floats(goal);
-    last_ = runtime_->step(q_.data(), qdot_.data(), image_or_null(), qd.data(), goal_image_or_null());
-    stepped_ = true;
+    const MaifStepResult r = runtime_->step(q_.data(), qdot_.data(), image_of(vision.frame, "camera image"), qd.data(),
+                                            image_of(vision.goal_image, "goal image"));
+    keep(r);
+    belief_.predicted_image = {runtime_->predicted_image(), info_.image_size};
     tau.resize(kJoints);
-    for (std::size_t i = 0; i < kJoints; ++i) tau(static_cast<Eigen::Index>(i)) = last_.torque[i];
+    for (std::size_t i = 0; i < kJoints; ++i) tau(static_cast<Eigen::Index>(i)) = r.torque[i];
+    return r.fault;
   }
 
-  bool last_step_faulted() const override { return last_.fault; }
-  bool has_belief() const override { return true; }
-  void belief(Eigen::VectorXd& mu) const override {
-    mu.resize(kJoints);
-    for (std::size_t i = 0; i < kJoints; ++i) mu(static_cast<Eigen::Index>(i)) = last_.mu[i];
-  }
-  double free_energy() const override { return last_.free_energy; }
-  bool predicts_images() const override { return true; }
-  // The kernel's own g_v(z) buffer (no per-step copy); nothing before the first step.
-  std::span<const float> predicted_image() const override {
-    if (!stepped_) return {};
-    return {runtime_->predicted_image(), info_.image_size};
-  }
-  double image_error() const override { return last_.image_error; }
+  const BeliefView* belief() const override { return &belief_; }
 
-  bool can_imagine() const override { return true; }
-  void imagine(const Eigen::VectorXd& goal, Eigen::VectorXd& mu, double& goal_image_error) override {
+  const BeliefView& imagine(const Eigen::VectorXd& goal, std::span<const float> goal_image,
+                            double& goal_image_error) override {
     const std::array<float, kJoints> qd = joint_floats(goal);
-    last_ = runtime_->imagine(qd.data(), goal_image_or_null());
-    stepped_ = true;
-    belief(mu);
-    goal_image_error = last_.goal_image_error;
+    const MaifStepResult r = runtime_->imagine(qd.data(), image_of(goal_image, "goal image"));
+    keep(r);
+    belief_.predicted_image = {runtime_->predicted_image(), info_.image_size};
+    goal_image_error = r.goal_image_error;
+    return belief_;
   }
 
  private:
@@ -175,8 +156,20 @@ class MaifController final : public LoopController {
     q_ = joint_floats(s.q);
     qdot_ = joint_floats(s.qdot);
   }
-  const float* image_or_null() const { return have_frame_ ? frame_.data() : nullptr; }
-  const float* goal_image_or_null() const { return have_goal_image_ ? goal_image_.data() : nullptr; }
+  // The kernel reads the loop's buffers in place (nullptr: none); only their size is checked.
+  const float* image_of(std::span<const float> image, const char* what) const {
+    if (image.empty()) return nullptr;
+    if (image.size() != info_.image_size)
+      throw std::invalid_argument(std::string("MAIF: the ") + what + " has " + std::to_string(image.size()) +
+                                  " pixels, the model expects " + std::to_string(info_.image_size) + " (--image-size)");
+    return image.data();
+  }
+  // The beliefs after a step (the predicted image is the kernel's own buffer: no per-step copy).
+  void keep(const MaifStepResult& r) {
+    for (std::size_t i = 0; i < kJoints; ++i) belief_.mu(static_cast<Eigen::Index>(i)) = r.mu[i];
+    belief_.free_energy = r.free_energy;
+    belief_.image_error = r.image_error;
+  }
 
   MaifOptions options_;
   MaifModelInfo info_;
@@ -184,9 +177,7 @@ class MaifController final : public LoopController {
   nets::Mvae<float> mvae_;
   std::unique_ptr<MaifRuntime> runtime_;
   std::array<float, kJoints> q_{}, qdot_{};
-  std::vector<float> frame_, goal_image_;
-  bool have_frame_ = false, have_goal_image_ = false, stepped_ = false;
-  MaifStepResult last_{};
+  BeliefView belief_;
 };
 
 }  // namespace

@@ -164,7 +164,7 @@ void run(const SimFlags& f) {
   if (f.mode != "normal" && f.mode != "imagine")
     throw std::invalid_argument("--mode: expected normal or imagine, got '" + f.mode + "'");
   setup.imagine = f.mode == "imagine";
-  if (setup.imagine && !controller->can_imagine())
+  if (setup.imagine && !dynamic_cast<MentalSimulation*>(controller.get()))
     throw std::invalid_argument("--mode imagine needs a controller with a generative model (maif)");
 
   nlohmann::ordered_json config;

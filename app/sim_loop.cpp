@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "maif/plant/gray_png.hpp"
-#include "maif/plant/rigid_body_model.hpp"
+#include "closed_loop.hpp"
+#include "loop_observers.hpp"
 #include "plots.hpp"
 #include "reach_metrics.hpp"
 
@@ -30,208 +30,6 @@ File open_for_writing(const fs::path& path) {
   return f;
 }
 
-void write_header(std::FILE* f, int n, bool belief, bool image_error) {
-  std::fprintf(f, "t");
-  for (const char* name : {"q", "qdot", "q_meas", "tau", "qd"})
-    for (int i = 1; i <= n; ++i) std::fprintf(f, ",%s%d", name, i);
-  if (belief) {
-    for (int i = 1; i <= n; ++i) std::fprintf(f, ",mu%d", i);
-    std::fprintf(f, ",F");
-  }
-  if (image_error) std::fprintf(f, ",img_err");
-  std::fprintf(f, ",ee_x,ee_y,ee_z,ee_err\n");
-}
-
-void write_vector(std::FILE* f, const Eigen::VectorXd& v) {
-  for (int i = 0; i < v.size(); ++i) std::fprintf(f, ",%.9g", v(i));
-}
-
-struct EpisodeOutcome {
-  ReachMetrics metrics;
-  std::vector<double> ee_error;  // per plant period
-  double max_drift = 0.0;
-  long nan_steps = 0, faults = 0, steps = 0, frames = 0;
-};
-
-// The camera side of one episode: the feed, the goal images, the saved frames.
-class EpisodeCamera {
- public:
-  EpisodeCamera(const plant::ArmDescription& arm, const plant::CameraFeedConfig& config, fs::path frames_dir)
-      : feed_(arm, config), goal_image_(feed_.camera().pixel_count()), gray_(feed_.camera().pixel_count()),
-        frames_dir_(std::move(frames_dir)) {
-    if (!frames_dir_.empty()) {
-      std::error_code ec;
-      fs::create_directories(frames_dir_, ec);
-      if (ec) throw std::runtime_error("cannot create '" + frames_dir_.string() + "': " + ec.message());
-    }
-  }
-  // After each plant step: a new frame goes to the controller (and to disk).
-  bool update(const plant::Plant& p, LoopController& controller) {
-    if (!feed_.update(p.state().time_s, p.link_poses())) return false;
-    controller.on_frame(feed_.image(), feed_.frame_time());
-    if (!frames_dir_.empty()) {
-      feed_.latest_gray8(gray_);
-      char name[64];
-      std::snprintf(name, sizeof name, "frame_%06lld.png", static_cast<long long>(feed_.frame_index()));
-      plant::write_gray_png((frames_dir_ / name).string(), feed_.camera().width(), feed_.camera().height(), gray_);
-      // The controller's prediction g_v(z) at the same instant (its last step), clipped to [0, 1] for
-      // the 8-bit file: the decoder's linear output may stray slightly outside.
-      const auto predicted = controller.predicted_image();
-      if (predicted.size() == gray_.size()) {
-        for (std::size_t i = 0; i < gray_.size(); ++i)
-          gray_[i] = static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(static_cast<double>(predicted[i]), 0.0, 1.0)));
-        std::snprintf(name, sizeof name, "predicted_%06lld.png", static_cast<long long>(feed_.frame_index()));
-        plant::write_gray_png((frames_dir_ / name).string(), feed_.camera().width(), feed_.camera().height(), gray_);
-      }
-    }
-    return true;
-  }
-  void goal(const plant::RigidBodyModel& model, const Eigen::VectorXd& q_goal, int index, LoopController& controller) {
-    model.link_poses(q_goal, poses_);
-    feed_.camera().render(poses_);
-    feed_.camera().read(std::span<float>(goal_image_));
-    controller.on_goal_image(goal_image_);
-    if (!frames_dir_.empty()) {
-      feed_.camera().read(std::span<std::uint8_t>(gray_));
-      plant::write_gray_png((frames_dir_ / ("goal_" + std::to_string(index) + ".png")).string(),
-                            feed_.camera().width(), feed_.camera().height(), gray_);
-    }
-  }
-
- private:
-  plant::CameraFeed feed_;
-  std::vector<float> goal_image_;
-  std::vector<std::uint8_t> gray_;
-  std::vector<Eigen::Isometry3d> poses_;
-  fs::path frames_dir_;
-};
-
-// The goal in force during an episode: switches at the goals' start times (at the start of a control
-// period), keeps FK(q_d) and, for controllers that see, hands over the goal image.
-class GoalTracker {
- public:
-  GoalTracker(const Episode& e, const plant::RigidBodyModel& model, double dt)
-      : episode_(e), model_(model), dt_(dt), goal_(e.q0), flange_(model.flange_pose(goal_).translation()) {
-    if (e.goals.empty()) starts_.push_back(dt);  // holding q0 is the one goal
-  }
-  void advance(double t, EpisodeCamera* camera, LoopController& controller) {
-    while (next_ < episode_.goals.size() && episode_.goals[next_].start_s <= t + 1e-9) {
-      goal_ = episode_.goals[next_++].q;
-      flange_ = model_.flange_pose(goal_).translation();
-      if (camera) camera->goal(model_, goal_, static_cast<int>(next_), controller);
-      starts_.push_back(t + dt_);  // the sample at the end of this period is the goal's first
-    }
-  }
-  const Eigen::VectorXd& goal() const { return goal_; }
-  const Eigen::Vector3d& flange() const { return flange_; }
-  const std::vector<double>& starts() const { return starts_; }
-
- private:
-  const Episode& episode_;
-  const plant::RigidBodyModel& model_;
-  double dt_;
-  Eigen::VectorXd goal_;
-  Eigen::Vector3d flange_;
-  std::size_t next_ = 0;
-  std::vector<double> starts_;
-};
-
-EpisodeOutcome run_episode(plant::Plant& plant, LoopController& controller, const plant::RigidBodyModel& model,
-                           const Episode& episode, int divider, std::FILE* trace, EpisodeCamera* camera) {
-  const int n = plant.dof();
-  plant.reset(episode.q0);
-  EpisodeOutcome out;
-  if (camera && camera->update(plant, controller)) ++out.frames;  // the frame at t = 0
-  controller.reset(plant.sensors());
-  const double dt = plant.config().control_period_s;
-  const long steps = std::lround(episode.duration_s / dt);
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(n), mu;
-  GoalTracker goals(episode, model, dt);
-  std::vector<ReachSample> samples;
-  samples.reserve(static_cast<std::size_t>(steps));
-  out.ee_error.reserve(static_cast<std::size_t>(steps));
-
-  for (long k = 0; k < steps; ++k) {
-    goals.advance(static_cast<double>(k) * dt, camera, controller);
-    const Eigen::VectorXd& goal = goals.goal();
-    const Eigen::Vector3d& goal_flange = goals.flange();
-    if (k % divider == 0) {
-      controller.compute(plant.sensors(), goal, tau);
-      if (controller.last_step_faulted()) ++out.faults;
-    }
-    const bool tau_finite = tau.allFinite();
-    plant.step(tau);
-    if (camera && camera->update(plant, controller)) ++out.frames;
-    const auto& st = plant.state();
-    if (!tau_finite || !st.q.allFinite() || !st.qdot.allFinite()) ++out.nan_steps;
-    out.max_drift = std::max(out.max_drift, (st.q - episode.q0).cwiseAbs().maxCoeff());
-    const Eigen::Vector3d ee = plant.flange_pose().translation();
-    const double ee_err = (ee - goal_flange).norm();
-    out.ee_error.push_back(ee_err);
-    controller.belief(mu);
-    samples.push_back(ReachSample{st.time_s, st.q, goal, mu, ee, goal_flange, st.tau_command});
-    if (trace) {
-      std::fprintf(trace, "%.6f", st.time_s);
-      for (const Eigen::VectorXd* v : {&st.q, &st.qdot, &plant.sensors().q, &st.tau_command,
-                                       static_cast<const Eigen::VectorXd*>(&goal)})
-        write_vector(trace, *v);
-      if (controller.has_belief()) {
-        write_vector(trace, mu);
-        std::fprintf(trace, ",%.9g", controller.free_energy());
-      }
-      if (controller.predicts_images()) std::fprintf(trace, ",%.9g", controller.image_error());
-      std::fprintf(trace, ",%.9g,%.9g,%.9g,%.9g\n", ee.x(), ee.y(), ee.z(), ee_err);
-    }
-  }
-  out.steps = steps;
-  out.metrics = compute_reach_metrics(samples, goals.starts());
-  return out;
-}
-
-// The paper's "imagined" run: the controller's belief alone, driven by the goals (see SimSetup::imagine).
-EpisodeOutcome run_imagined_episode(plant::Plant& plant, LoopController& controller,
-                                    const plant::RigidBodyModel& model, const Episode& episode, std::FILE* trace,
-                                    EpisodeCamera* camera) {
-  const int n = plant.dof();
-  plant.reset(episode.q0);
-  EpisodeOutcome out;
-  if (camera && camera->update(plant, controller)) ++out.frames;
-  controller.reset(plant.sensors());
-  const double dt = plant.config().control_period_s;
-  const long steps = std::lround(episode.duration_s / dt);
-  Eigen::VectorXd mu;
-  GoalTracker goals(episode, model, dt);
-  std::vector<ReachSample> samples;
-  if (trace) {
-    std::fprintf(trace, "t");
-    for (const char* name : {"mu", "qd"})
-      for (int i = 1; i <= n; ++i) std::fprintf(trace, ",%s%d", name, i);
-    std::fprintf(trace, ",img_goal_err,ee_err\n");
-  }
-  for (long k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    goals.advance(t, camera, controller);
-    const Eigen::VectorXd& goal = goals.goal();
-    const Eigen::Vector3d& goal_flange = goals.flange();
-    double image_error = 0.0;
-    controller.imagine(goal, mu, image_error);
-    if (!mu.allFinite()) ++out.nan_steps;
-    const Eigen::Vector3d flange = model.flange_pose(mu).translation();
-    const double ee_err = (flange - goal_flange).norm();
-    out.ee_error.push_back(ee_err);
-    samples.push_back(ReachSample{t + dt, mu, goal, mu, flange, goal_flange, Eigen::VectorXd::Zero(n)});
-    if (trace) {
-      std::fprintf(trace, "%.6f", t + dt);
-      write_vector(trace, mu);
-      write_vector(trace, goal);
-      std::fprintf(trace, ",%.9g,%.9g\n", image_error, ee_err);
-    }
-  }
-  out.steps = steps;
-  out.metrics = compute_reach_metrics(samples, goals.starts());
-  return out;
-}
-
 nlohmann::ordered_json stats_json(std::vector<double> v) {
   if (v.empty()) return nullptr;
   std::sort(v.begin(), v.end());
@@ -247,11 +45,15 @@ nlohmann::ordered_json stats_json(std::vector<double> v) {
 
 SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const SimSetup& setup) {
   if (setup.episodes.empty()) throw std::invalid_argument("no episode to run");
-  if (setup.control_divider < 1) throw std::invalid_argument("controller divider must be >= 1");
   std::error_code ec;
   fs::create_directories(setup.out_dir, ec);
   if (ec) throw std::runtime_error("cannot create output directory '" + setup.out_dir + "': " + ec.message());
-  const plant::RigidBodyModel model(plant.arm());
+  MentalSimulation* imaginer = nullptr;
+  if (setup.imagine) {
+    imaginer = dynamic_cast<MentalSimulation*>(&controller);
+    if (!imaginer) throw std::invalid_argument("--mode imagine needs a controller with a generative model (maif)");
+  }
+  const BeliefView* belief = controller.belief();
 
   SimSummary summary;
   nlohmann::ordered_json per_goal = nlohmann::ordered_json::array();
@@ -262,22 +64,23 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
   double max_tau = 0.0, max_dtau = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t e = 0; e < setup.episodes.size(); ++e) {
-    File trace;
+    ClosedLoop loop(plant, controller, LoopOptions{setup.control_divider, setup.camera, imaginer});
+    ReachRecorder reach;
+    loop.add(reach);
+    std::optional<TraceWriter> trace;  // the first episode's
+    std::optional<FrameSaver> frames;
     if (e == 0) {
-      trace = open_for_writing(fs::path(setup.out_dir) / "trace.csv");
-      if (!setup.imagine) write_header(trace.get(), plant.dof(), controller.has_belief(), controller.predicts_images());
+      trace.emplace(fs::path(setup.out_dir) / "trace.csv", plant.dof(), belief != nullptr,
+                    belief && belief->predicts_images, setup.imagine);
+      loop.add(*trace);
+      if (setup.camera && setup.save_frames) {
+        frames.emplace(fs::path(setup.out_dir) / "frames");
+        loop.add(*frames);
+      }
     }
-    std::optional<EpisodeCamera> camera;
-    if (setup.camera)
-      camera.emplace(plant.arm(), *setup.camera,
-                     e == 0 && setup.save_frames ? fs::path(setup.out_dir) / "frames" : fs::path());
-    const EpisodeOutcome o =
-        setup.imagine ? run_imagined_episode(plant, controller, model, setup.episodes[e], trace.get(),
-                                             camera ? &*camera : nullptr)
-                      : run_episode(plant, controller, model, setup.episodes[e], setup.control_divider, trace.get(),
-                                    camera ? &*camera : nullptr);
-    summary.frames += o.frames;
-    if (trace && std::fflush(trace.get()) != 0) throw std::runtime_error("cannot write trace.csv");
+    summary.frames += loop.run(setup.episodes[e]);
+    if (trace) trace->finish();
+    const EpisodeOutcome& o = reach.outcome();
     summary.steps += o.steps;
     summary.max_joint_drift_rad = std::max(summary.max_joint_drift_rad, o.max_drift);
     summary.nan_steps += o.nan_steps;
@@ -363,8 +166,8 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
       request.columns.joint_angle = "mu";  // the imagined joints: joint_errors = q_d - mu
       request.columns.torque = "";
     } else {
-      request.columns.belief = controller.has_belief() ? "mu" : "";
-      request.columns.free_energy = controller.has_belief() ? "F" : "";
+      request.columns.belief = belief ? "mu" : "";
+      request.columns.free_energy = belief ? "F" : "";
     }
     for (const auto& g : setup.episodes[0].goals)
       if (g.start_s > 0) request.goal_switch_times_s.push_back(g.start_s);

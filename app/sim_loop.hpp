@@ -1,19 +1,13 @@
 #pragma once
-// The lockstep closed loop: plant step -> sensors -> controller -> torque -> plant. The plant always
-// advances in its control period (1 ms); the controller runs every `control_divider` plant periods and
-// its torque is held in between (--rate).
-//
-// Output in DIR:
-//   trace.csv    one row per plant period of the first episode: t, true q1..q7 and qdot1..qdot7,
-//                measured q_meas1..7, commanded tau1..7, goal qd1..7, [belief mu1..7 and free energy F
-//                for active-inference controllers], flange ee_x, ee_y, ee_z, and ee_err = |flange -
-//                FK(q_d)| in m;
+// `maif sim`'s run: every episode through the one closed loop (closed_loop.hpp) with its observers
+// (loop_observers.hpp), then the aggregate over episodes. Output in DIR:
+//   trace.csv    the first episode's trace (TraceWriter);
 //   summary.json steps, duration_s, max_joint_drift_rad, nan_steps, faults, wall_time_s, the reaching
 //                measures of reach_metrics.hpp per goal and overall, for several episodes (random task)
 //                their statistics, and the configuration;
 //   ee_error_stats.csv (several episodes) mean and standard deviation of ee_err over episodes vs time;
-//   frames/      with --save-frames, every camera frame of the first episode as 8-bit PNG
-//                (frame_NNNNNN.png, NNNNNN = the frame index k at t_k = k / rate), plus goal_N.png;
+//   frames/      with --save-frames, the first episode's camera frames, predictions and goal views
+//                (FrameSaver);
 //   figures (plots.hpp) unless disabled.
 #include <Eigen/Core>
 #include <optional>
@@ -59,7 +53,8 @@ struct SimSummary {
 };
 
 // Runs every episode and writes the outputs above. Throws std::runtime_error if DIR cannot be written
-// or the figures cannot be drawn.
+// or the figures cannot be drawn, std::invalid_argument for an imagined run with a controller that
+// has no MentalSimulation.
 SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const SimSetup& setup);
 
 }  // namespace maif::app
