@@ -65,6 +65,7 @@ void ReachRecorder::episode_start(const Episode& e) {
   q0_ = e.q0;
   samples_.clear();
   outcome_ = {};
+  have_motor_prev_ = false;
   const auto expected = static_cast<std::size_t>(std::max(0.0, e.duration_s) * 1000.0) + 1;
   samples_.reserve(expected);
   outcome_.ee_error.reserve(expected);
@@ -74,8 +75,18 @@ void ReachRecorder::step(const LoopStep& s) {
   ++outcome_.steps;
   if (s.non_finite) ++outcome_.nan_steps;
   if (s.fault) ++outcome_.faults;
-  if (s.plant)  // how far the robot moved (in an imagined run it stays at q0)
-    outcome_.max_drift = std::max(outcome_.max_drift, (s.plant->state().q - q0_).cwiseAbs().maxCoeff());
+  if (s.plant) {  // how far the robot moved (in an imagined run it stays at q0)
+    const plant::PlantState& st = s.plant->state();
+    outcome_.max_drift = std::max(outcome_.max_drift, (st.q - q0_).cwiseAbs().maxCoeff());
+    outcome_.max_motor_tau = std::max(outcome_.max_motor_tau, st.tau_motor.cwiseAbs().maxCoeff());
+    if (have_motor_prev_ && st.time_s > motor_prev_t_)
+      outcome_.max_motor_dtau = std::max(outcome_.max_motor_dtau, (st.tau_motor - motor_prev_).cwiseAbs().maxCoeff() /
+                                                                      (st.time_s - motor_prev_t_));
+    motor_prev_ = st.tau_motor;
+    motor_prev_t_ = st.time_s;
+    have_motor_prev_ = true;
+    outcome_.limits = st;
+  }
   outcome_.ee_error.push_back(s.ee_error_m);
   samples_.push_back(ReachSample{s.t_s, *s.q, *s.goal, s.belief ? s.belief->mu : Eigen::VectorXd(), s.flange,
                                  s.goal_flange, *s.tau});

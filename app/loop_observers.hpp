@@ -43,6 +43,8 @@ struct EpisodeOutcome {
   std::vector<double> ee_error;  // per plant period
   double max_drift = 0.0;        // max |q - q0| of the robot over joints and periods, rad
   long nan_steps = 0, faults = 0, steps = 0;
+  double max_motor_tau = 0.0, max_motor_dtau = 0.0;  // the plant's motor torque [N m], [N m/s]
+  plant::PlantState limits;                          // the plant's limit counters at the episode's end
 };
 
 class ReachRecorder final : public LoopObserver {
@@ -51,6 +53,13 @@ class ReachRecorder final : public LoopObserver {
   void step(const LoopStep& s) override;
   void episode_end(const std::vector<double>& goal_starts) override;
   const EpisodeOutcome& outcome() const { return outcome_; }
+
+ private:
+  Eigen::VectorXd motor_prev_;
+  double motor_prev_t_ = 0.0;
+  bool have_motor_prev_ = false;
+
+ public:
 
  private:
   Eigen::VectorXd q0_;

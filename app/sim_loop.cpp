@@ -41,13 +41,6 @@ struct OutputFile {
   File file;
 };
 
-// Camera frames are many small files: renamed into place but not flushed to disk one by one.
-void save_png(const fs::path& path, const plant::Camera& camera, const std::vector<std::uint8_t>& gray) {
-  AtomicFile file(path, FileSync::rename_only);
-  plant::write_gray_png(file.temporary().string(), camera.width(), camera.height(), gray);
-  file.commit();
-}
-
 nlohmann::ordered_json stats_json(std::vector<double> v) {
   if (v.empty()) return nullptr;
   std::sort(v.begin(), v.end());
