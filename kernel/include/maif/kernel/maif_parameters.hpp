@@ -90,15 +90,16 @@ const char* parameters_error(const MaifParameters<T, Model>& p) {
 // this plant (README, "MAIF"), as one value for every joint. The action law then equals PAIF's
 // (Sigma_q = Sigma_qdot = 1, k_a = 700: with the dataset's joint variances, ~0.1 rad^2, the position
 // term is ten times the velocity term and the arm oscillates); z_rate 8000/s lets the belief g_q(z)
-// settle within ~50 ms; k_v = 2e-3 is the largest image weight (of 1e-4, 1e-3, 2e-3, 3e-3, 5e-3) at
-// which the sequence still reaches 5/5 goals within 1 cm, and one at which covering the camera changes
-// the result (at 1e-4 it does not); the decoder's arm pixels are inexact (15 dB PSNR over the arm), so
-// from 3e-3 on their mismatch biases the reached pose by 10-17 mm. k_q and the beliefs' Sigma_mu, Sigma_mu', k_mu are the paper's (MaifParameters).
+// settle within ~50 ms; k_v = 1e-4: the image terms barely act. Swept on the retrained model (1e-4 ..
+// 5e-3), larger weights let the decoder's inexact arm pixels (15 dB PSNR over the arm) bias the reached
+// pose by up to 10-17 mm, and at 1e-3..2e-3 whether a goal ends within 1 cm flips with last-bit
+// differences of the start-up z (the default build against the AVX2 trainer build): 1e-4 is the one
+// weight that reaches 5/5 goals in both builds, with and without the camera (README, "MAIF"). k_q and the beliefs' Sigma_mu, Sigma_mu', k_mu are the paper's (MaifParameters).
 // `maif sim` starts from these and its --maif-* flags replace single values (its --help prints them).
 // k_a_v = 0: the paper's proprioceptive action law (the visual action of maif.hpp is off).
 template <class T>
 struct MaifTuning {
-  T k_q = T(0.6), k_v = T(2e-3), z_rate = T(8000), k_a = T(700), k_a_v = T(0);
+  T k_q = T(0.6), k_v = T(1e-4), z_rate = T(8000), k_a = T(700), k_a_v = T(0);
   T var_q = T(1), var_qdot = T(1), var_mu = T(2.5), var_muprime = T(1), k_mu = T(11.67);
 };
 
