@@ -58,6 +58,24 @@ void set_pose(dBodyID body, const Eigen::Isometry3d& link_pose, const Eigen::Vec
   dBodySetAngularVel(body, 0, 0, 0);
 }
 
+// The robot's two limits on one torque, in libfranka's order: at most max_delta from `previous`
+// (rate limit), then within +-limit (saturation); each flag is set when its limit changed the value.
+// Applied to the command and again to the motor torque (command + gravity compensation).
+double limit_torque(double value, double previous, double max_delta, double limit, const PlantConfig& cfg,
+                    bool& rate_limited, bool& saturated) {
+  if (cfg.torque_rate_limit) {
+    const double limited = std::clamp(value, previous - max_delta, previous + max_delta);
+    rate_limited |= limited != value;
+    value = limited;
+  }
+  if (cfg.torque_saturation) {
+    const double clamped = std::clamp(value, -limit, limit);
+    saturated |= clamped != value;
+    value = clamped;
+  }
+  return value;
+}
+
 }  // namespace
 
 SigmoidFriction SigmoidFriction::panda_gaz2019() {
@@ -309,28 +327,10 @@ const SensorReading& Plant::step(const Eigen::VectorXd& tau_user) {
       t = 0.0;
       nonfinite = true;
     }
-    if (m.cfg.torque_rate_limit) {
-      const double prev = m.state.tau_command(i), limited = std::clamp(t, prev - max_delta, prev + max_delta);
-      command_rate |= limited != t;
-      t = limited;
-    }
-    if (m.cfg.torque_saturation) {
-      const double saturated = std::clamp(t, -limit, limit);
-      command_saturated |= saturated != t;
-      t = saturated;
-    }
+    t = limit_torque(t, m.state.tau_command(i), max_delta, limit, m.cfg, command_rate, command_saturated);
     m.state.tau_command(i) = t;
     double motor = t + (m.cfg.gravity_compensation ? m.g_comp(i) : 0.0);
-    if (m.cfg.torque_rate_limit) {
-      const double prev = m.motor(i), limited = std::clamp(motor, prev - max_delta, prev + max_delta);
-      motor_rate |= limited != motor;
-      motor = limited;
-    }
-    if (m.cfg.torque_saturation) {
-      const double saturated = std::clamp(motor, -limit, limit);
-      motor_saturated |= saturated != motor;
-      motor = saturated;
-    }
+    motor = limit_torque(motor, m.motor(i), max_delta, limit, m.cfg, motor_rate, motor_saturated);
     m.motor(i) = motor;
   }
   if (nonfinite) ++m.state.nonfinite_commands;
