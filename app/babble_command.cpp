@@ -21,7 +21,7 @@ void run(BabbleFlags& f) {
   f.config.box = joint_box(f.ranges);
   // llvmpipe starts rasteriser threads per context; the workers already use every core.
   setenv("LP_NUM_THREADS", "0", 0);
-  const auto arm = plant::load_arm_urdf(plant::default_urdf_path());
+  const auto arm = plant::load_shipped_arm();
   const auto start = std::chrono::steady_clock::now();
   auto progress = [&](std::size_t done, std::size_t total) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

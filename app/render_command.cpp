@@ -55,7 +55,7 @@ void run(const RenderFlags& f) {
 
   plant::ArmLoadOptions load;
   load.with_hand = parse_on_off("--hand", f.hand);
-  const plant::ArmDescription arm = plant::load_arm_urdf(f.urdf.empty() ? plant::default_urdf_path() : f.urdf, load);
+  const plant::ArmDescription arm = f.urdf.empty() ? plant::load_shipped_arm(load) : plant::load_arm_urdf(f.urdf, load);
   const Eigen::VectorXd q = parse_vector("--q", f.q, arm.dof());
   for (int j = 0; j < arm.dof(); ++j) {
     const plant::RevoluteJoint& joint = arm.joints[static_cast<std::size_t>(j)];
@@ -102,7 +102,7 @@ void add_render_command(CLI::App& app) {
                      "Camera as 'ex,ey,ez,tx,ty,tz,fov': eye and target [m], vertical field of view [deg]; "
                      "default " + default_camera_text());
   render->add_option("--hand", flags->hand, "Draw the Franka hand on the flange: on|off")->capture_default_str();
-  render->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf");
+  render->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf as built into maif");
   render->add_option("--noise", flags->noise, "Variance of additive Gaussian pixel noise (paper: 0.25)")
       ->capture_default_str();
   render->add_option("--occlude", flags->occlude, "Occluded camera, image = zeros: on|off")->capture_default_str();

@@ -77,7 +77,7 @@ void run(const SimFlags& f) {
 
   plant::ArmLoadOptions load;
   load.with_hand = parse_on_off("--hand", f.hand);
-  plant::ArmDescription arm = plant::load_arm_urdf(f.urdf.empty() ? plant::default_urdf_path() : f.urdf, load);
+  plant::ArmDescription arm = f.urdf.empty() ? plant::load_shipped_arm(load) : plant::load_arm_urdf(f.urdf, load);
   for (auto& j : arm.joints) j.effort *= f.tau_max_scale;
   const int n = arm.dof();
 
@@ -221,7 +221,7 @@ void add_sim_command(CLI::App& app) {
                   "its upper limit -0.0698")
       ->capture_default_str();
   sim->add_option("--seed", flags->seed, "Seed of every random draw (sensor noise)")->capture_default_str();
-  sim->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf");
+  sim->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf as built into maif");
   sim->add_option("--hand", flags->hand, "Attach the Franka hand rigidly to the flange: on|off")->capture_default_str();
   sim->add_option("--damping", flags->damping,
                   "Joint viscous damping [N m s/rad], one value or one per joint; default: URDF <dynamics> (1.0)");

@@ -8,16 +8,29 @@ target_include_directories(maif_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 # builds only these instead of everything (the generated model headers make a full build slow).
 add_custom_target(maif_sanitize_suites)
 
-# maif_add_doctest(NAME name SOURCES ... LIBS ... LABELS ...)
+include(doctest)  # doctest_discover_tests (Debian's doctest-dev)
+
+# maif_add_doctest(NAME name SOURCES ... LIBS ... LABELS ... [PER_CASE])
+# PER_CASE: one ctest test per doctest test case (listed from the built executable), so that a suite
+# of long closed-loop runs spreads over the cores under `ctest -j` instead of running as one process.
+# Its test-case names must not contain ';' (a CMake list separator).
 function(maif_add_doctest)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "PER_CASE" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE maif_warnings maif_test_support ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE MAIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MAIF_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
-  if(T_LABELS)
-    set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+  if(T_PER_CASE)
+    set(labels ${T_LABELS})
+    if(NOT labels)
+      set(labels none)
+    endif()
+    doctest_discover_tests(${T_NAME} TEST_PREFIX "${T_NAME}: " PROPERTIES LABELS "${labels}")
+  else()
+    add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+    if(T_LABELS)
+      set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+    endif()
   endif()
   if("sanitize" IN_LIST T_LABELS)
     add_dependencies(maif_sanitize_suites ${T_NAME})

@@ -172,7 +172,9 @@ void validate(const std::string& path, const ArmDescription& arm) {
 
 }  // namespace
 
-std::string default_urdf_path() { return MAIF_DEFAULT_URDF; }
+ArmDescription load_shipped_arm(const ArmLoadOptions& options) {
+  return parse_arm_urdf(shipped_urdf_xml(), "data/panda.urdf (built in)", options);
+}
 
 ArmDescription load_arm_urdf(const std::string& path, const ArmLoadOptions& options) {
   if (!std::filesystem::is_regular_file(path)) fail(path, "no such file");

@@ -3,14 +3,14 @@
 maif_add_doctest(NAME app_report_tests SOURCES test_reach_metrics.cpp test_plots.cpp LIBS maif_app_reports
                  LABELS sanitize)
 
-maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp)
-maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp)
+maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp PER_CASE)
+maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp PER_CASE)
 add_dependencies(test_reaching maif)
 target_compile_definitions(test_reaching PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 add_dependencies(test_cli maif)
 target_compile_definitions(test_cli PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 if(TARGET maif_model_mvae128)
-  maif_add_doctest(NAME test_maif_reaching SOURCES test_maif_reaching.cpp test_maif_vision.cpp LABELS "slow")
+  maif_add_doctest(NAME test_maif_reaching SOURCES test_maif_reaching.cpp test_maif_vision.cpp LABELS "slow" PER_CASE)
   add_dependencies(test_maif_reaching maif)
   target_compile_definitions(test_maif_reaching PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 endif()

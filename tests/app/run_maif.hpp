@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include "scratch_dir.hpp"
 
 namespace maif::test {
 
@@ -48,7 +49,7 @@ inline RunResult run_maif(const std::string& args) {
 // `maif sim ARGS --out <tmp>/DIR_NAME` (the directory emptied first); requires exit code 0 and
 // returns the parsed summary.json.
 inline nlohmann::json run_sim(const std::string& dir_name, const std::string& args) {
-  const auto dir = std::filesystem::temp_directory_path() / dir_name;
+  const auto dir = scratch_dir(dir_name);
   std::filesystem::remove_all(dir);
   const auto r = run_maif("sim " + args + " --out " + dir.string());
   CAPTURE(r.err);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "run_maif.hpp"
+#include "scratch_dir.hpp"
 
 using maif::test::run_maif;
 
@@ -15,7 +16,7 @@ namespace {
 void check_one_line_error(const std::string& args, const std::string& expected_fragment) {
   CAPTURE(args);
   const auto r = run_maif("sim --duration 0.01 --out " +
-                          (std::filesystem::temp_directory_path() / "maif_cli_err").string() + " " + args);
+                          (maif::test::scratch_dir("maif_cli_err")).string() + " " + args);
   CAPTURE(r.err);
   CHECK(r.exit_code != 0);
   CHECK(r.exit_code < 128);  // not killed by a signal
@@ -38,10 +39,10 @@ TEST_CASE("bad flags and values give a one-line error and a non-zero exit") {
 
 TEST_CASE("a missing or malformed URDF gives a one-line error") {
   check_one_line_error("--urdf /nonexistent/robot.urdf", "no such file");
-  const auto bad = std::filesystem::temp_directory_path() / "maif_cli_bad.urdf";
+  const auto bad = maif::test::scratch_dir("maif_cli_bad") += ".urdf";
   std::ofstream(bad) << "<robot name='x'><link name='a'></robot>";
   check_one_line_error("--urdf " + bad.string(), "not a valid URDF");
-  const auto truncated = std::filesystem::temp_directory_path() / "maif_cli_truncated.urdf";
+  const auto truncated = maif::test::scratch_dir("maif_cli_truncated") += ".urdf";
   const std::string full = maif::test::slurp(MAIF_SOURCE_DIR "/data/panda.urdf");
   std::ofstream(truncated) << full.substr(0, full.size() / 2);
   check_one_line_error("--urdf " + truncated.string(), "URDF");
@@ -61,8 +62,8 @@ TEST_CASE("every subcommand's --help documents its flags with units and defaults
   CHECK(sim.out.find("=9.81") != std::string::npos);
 }
 
-TEST_CASE("maif babble: bad values give a one-line error; a small run writes a readable dataset") {
-  const std::string out = (std::filesystem::temp_directory_path() / "maif_cli_babble").string();
+TEST_CASE("maif babble: bad values give a one-line error, and a small run writes a readable dataset") {
+  const std::string out = (maif::test::scratch_dir("maif_cli_babble")).string();
   for (const auto& [args, fragment] : std::vector<std::pair<std::string, std::string>>{
            {"--samples 0", "--samples"},
            {"--samples 10 --ranges moon", "unknown joint range"},

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_maif.hpp"
+#include "scratch_dir.hpp"
 
 using maif::test::run_maif;
 using maif::test::slurp;
@@ -57,12 +58,14 @@ TEST_CASE("mental simulation: the imagined joints reach the goals, faster than t
   CHECK(imagined["max_joint_drift_rad"].get<double>() == 0.0);  // the robot did not move
 }
 
-TEST_CASE("MAIF runs from a copied binary in another directory: the model is compiled in, no weights file") {
+TEST_CASE("MAIF runs from a copied binary in another directory: the model and the URDF are compiled in") {
   // The executable names no weights file of this tree: the generated model's object file holds them.
   const std::string exe = slurp(MAIF_EXE);
   REQUIRE(!exe.empty());
   CHECK(exe.find(std::string(MAIF_SOURCE_DIR) + "/data/weights") == std::string::npos);
   CHECK(exe.find(std::string(MAIF_BINARY_DIR) + "/generated/weights") == std::string::npos);
+  // Nor the source tree's URDF: the robot description is compiled in too.
+  CHECK(exe.find(std::string(MAIF_SOURCE_DIR) + "/data/panda.urdf") == std::string::npos);
   const fs::path dir = fs::temp_directory_path() / ("maif_installed_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const fs::path copy = dir / "maif";
@@ -93,7 +96,7 @@ TEST_CASE("MAIF gains and variances: a NaN, a negative or a zero variance is an 
 TEST_CASE("MAIF closed loop is deterministic: same seed, same trace bytes, noise and camera included") {
   const std::string args = "sim --controller maif --task goal --q-goal 0,0.2,0,-1,0,1.2,0.9 --goal-time 1 "
                            "--noise-q 1e-4 --visual-noise 0.01 --seed 9 --plots off --out ";
-  const fs::path a = fs::temp_directory_path() / "maif_det_a", b = fs::temp_directory_path() / "maif_det_b";
+  const fs::path a = maif::test::scratch_dir("maif_det_a"), b = maif::test::scratch_dir("maif_det_b");
   REQUIRE(run_maif(args + a.string()).exit_code == 0);
   REQUIRE(run_maif(args + b.string()).exit_code == 0);
   const bool same = slurp(a / "trace.csv") == slurp(b / "trace.csv");

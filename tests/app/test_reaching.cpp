@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "run_maif.hpp"
+#include "scratch_dir.hpp"
 
 using maif::test::run_maif;
 using maif::test::slurp;
@@ -49,7 +50,7 @@ TEST_CASE("Jupiter gravity: BPC keeps a steady-state error, PAIF converges") {
 }
 
 TEST_CASE("the sequence run writes trace columns and the figures") {
-  const fs::path dir = fs::temp_directory_path() / "maif_reach_plots";
+  const fs::path dir = maif::test::scratch_dir("maif_reach_plots");
   fs::remove_all(dir);
   REQUIRE(run_maif("sim --controller paif --task sequence --goal-time 1 --out " + dir.string()).exit_code == 0);
   const std::string header = slurp(dir / "trace.csv").substr(0, 400);
@@ -65,7 +66,7 @@ TEST_CASE("random goals: per-episode statistics and the mean EE error over time"
   CHECK(s["episodes"] == 3);
   CHECK(s["goals_total"] == 3);
   CHECK(s["ee_error_final_m"]["max"].get<double>() < 0.01);
-  CHECK(fs::exists(fs::temp_directory_path() / "maif_reach_random" / "ee_error_stats.csv"));
+  CHECK(fs::exists(maif::test::scratch_dir("maif_reach_random") / "ee_error_stats.csv"));
 }
 
 TEST_CASE("controller rate: a divisor of the plant rate runs, others are rejected") {

@@ -5,13 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include "run_maif.hpp"
+#include "scratch_dir.hpp"
 
 using maif::test::run_maif;
 using maif::test::slurp;
 namespace fs = std::filesystem;
 
 TEST_CASE("zero torque with compensation: trace and summary, arm holds") {
-  const fs::path dir = fs::temp_directory_path() / "maif_sim_zero";
+  const fs::path dir = maif::test::scratch_dir("maif_sim_zero");
   fs::remove_all(dir);
   const auto r = run_maif("sim --controller zero --duration 2 --out " + dir.string());
   REQUIRE(r.exit_code == 0);
@@ -27,8 +28,8 @@ TEST_CASE("zero torque with compensation: trace and summary, arm holds") {
   CHECK(trace.find("ee_x,ee_y,ee_z") != std::string::npos);
 }
 
-TEST_CASE("without compensation the arm falls; Jupiter gravity makes it fall faster") {
-  const fs::path earth = fs::temp_directory_path() / "maif_sim_fall", jupiter = fs::temp_directory_path() / "maif_sim_fallj";
+TEST_CASE("without compensation the arm falls, and Jupiter gravity makes it fall faster") {
+  const fs::path earth = maif::test::scratch_dir("maif_sim_fall"), jupiter = maif::test::scratch_dir("maif_sim_fallj");
   REQUIRE(run_maif("sim --duration 0.3 --gravity-comp off --q0 0,0.3,0,-1.5,0,1.5,0 --out " + earth.string()).exit_code == 0);
   REQUIRE(run_maif("sim --duration 0.3 --gravity-comp off --gravity 24.79 --q0 0,0.3,0,-1.5,0,1.5,0 --out " +
                    jupiter.string()).exit_code == 0);
@@ -38,9 +39,9 @@ TEST_CASE("without compensation the arm falls; Jupiter gravity makes it fall fas
   CHECK(drift_jupiter > 2.0 * drift_earth);
 }
 
-TEST_CASE("same seed, same trace bytes; another seed, other noise") {
-  const fs::path a = fs::temp_directory_path() / "maif_sim_a", b = fs::temp_directory_path() / "maif_sim_b",
-                 c = fs::temp_directory_path() / "maif_sim_c";
+TEST_CASE("same seed, same trace bytes - another seed, other noise") {
+  const fs::path a = maif::test::scratch_dir("maif_sim_a"), b = maif::test::scratch_dir("maif_sim_b"),
+                 c = maif::test::scratch_dir("maif_sim_c");
   const std::string common = "sim --duration 0.5 --noise-q 1e-4 --noise-qdot 1e-3 --friction on --out ";
   REQUIRE(run_maif(common + a.string() + " --seed 3").exit_code == 0);
   REQUIRE(run_maif(common + b.string() + " --seed 3").exit_code == 0);
@@ -52,7 +53,7 @@ TEST_CASE("same seed, same trace bytes; another seed, other noise") {
 }
 
 TEST_CASE("the camera in the loop: frames at their own rate, noise and occlusion from the command line") {
-  const fs::path dir = fs::temp_directory_path() / "maif_sim_frames";
+  const fs::path dir = maif::test::scratch_dir("maif_sim_frames");
   fs::remove_all(dir);
   REQUIRE(run_maif("sim --controller bpc --task goal --q-goal 0,0.2,0,-1,0,1.2,0.9 --goal-time 1 --save-frames "
                    "--camera-rate 20 --image-size 64 --plots off --out " + dir.string()).exit_code == 0);
@@ -65,7 +66,7 @@ TEST_CASE("the camera in the loop: frames at their own rate, noise and occlusion
   CHECK(summary["camera_frames"] == 21);
   // Frames differ as the arm moves; the occluded camera delivers black frames.
   CHECK(slurp(dir / "frames" / "frame_000000.png") != slurp(dir / "frames" / "frame_000020.png"));
-  const fs::path occluded = fs::temp_directory_path() / "maif_sim_occluded";
+  const fs::path occluded = maif::test::scratch_dir("maif_sim_occluded");
   fs::remove_all(occluded);
   REQUIRE(run_maif("sim --controller bpc --task goal --q-goal 0,0.2,0,-1,0,1.2,0.9 --goal-time 0.2 --save-frames "
                    "--occlusion on --image-size 64 --plots off --out " + occluded.string()).exit_code == 0);

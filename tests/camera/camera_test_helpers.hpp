@@ -17,7 +17,7 @@ inline const plant::ArmDescription& panda_with_hand() {
   static const plant::ArmDescription arm = [] {
     plant::ArmLoadOptions options;
     options.with_hand = true;
-    return plant::load_arm_urdf(plant::default_urdf_path(), options);
+    return plant::load_shipped_arm(options);
   }();
   return arm;
 }

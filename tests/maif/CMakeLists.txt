@@ -30,3 +30,7 @@ if(TARGET maif_torch_decoders)
   maif_add_doctest(NAME maif_torch_decoder_tests SOURCES test_torch_decoders.cpp
     LIBS maif_torch_decoders maif_nets maif_model_mvae128_random maif_model_paper_random)
 endif()
+
+# The torque contract of PAIF, BPC and MAIF (fixture model) over 10^6 random, partly absurd inputs each.
+maif_add_doctest(NAME torque_contract_property_tests SOURCES test_torque_contract_property.cpp
+  LIBS maif_kernel maif_nets_architecture)

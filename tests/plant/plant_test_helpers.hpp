@@ -22,7 +22,7 @@ inline Eigen::VectorXd goal2() { return vec({0.0, 0.2, 0.0, -1.0, 0.0, 1.2, 0.9}
 inline Eigen::VectorXd goal3() { return vec({-1.0, 0.5, 0.0, -1.2, 0.0, 1.6, 0.0}); }
 
 inline const plant::ArmDescription& panda() {
-  static const plant::ArmDescription arm = plant::load_arm_urdf(plant::default_urdf_path());
+  static const plant::ArmDescription arm = plant::load_shipped_arm();
   return arm;
 }
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -29,7 +30,7 @@ std::string error_of(const std::string& path) {
 }  // namespace
 
 TEST_CASE("the shipped Panda URDF loads as a 7-joint chain with the datasheet limits") {
-  const ArmDescription arm = load_arm_urdf(default_urdf_path());
+  const ArmDescription arm = load_shipped_arm();
   REQUIRE(arm.dof() == 7);
   CHECK(arm.links.size() == 8);
   CHECK(arm.joints[3].lower == doctest::Approx(-3.0718));
@@ -46,10 +47,10 @@ TEST_CASE("the shipped Panda URDF loads as a 7-joint chain with the datasheet li
 }
 
 TEST_CASE("the hand is merged rigidly into link7 when asked for") {
-  const ArmDescription arm = load_arm_urdf(default_urdf_path(), {.flange_link = "link8", .with_hand = true});
+  const ArmDescription arm = load_shipped_arm({.flange_link = "link8", .with_hand = true});
   CHECK(arm.hand_attached);
   CHECK(arm.links[7].mass == doctest::Approx(0.735522 + 0.73 + 2 * 0.015));
-  CHECK(arm.links[7].visuals.size() > load_arm_urdf(default_urdf_path()).links[7].visuals.size());
+  CHECK(arm.links[7].visuals.size() > load_shipped_arm().links[7].visuals.size());
   // The merged inertia stays a valid (symmetric positive-definite) tensor.
   const Eigen::Matrix3d& i = arm.links[7].inertia;
   CHECK((i - i.transpose()).norm() < 1e-12);
@@ -73,7 +74,7 @@ TEST_CASE("bad robot descriptions give one-line errors") {
 TEST_CASE("fuzz_urdf regressions: a kinematic loop is a one-line error, not a crash") {
   // The shipped Panda with joint1's parent changed from link0 to link5 (found by fuzz_urdf): the
   // joints form a loop and there is no root link.
-  std::ifstream in(default_urdf_path());
+  std::ifstream in(MAIF_SOURCE_DIR "/data/panda.urdf");
   std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string from = "<parent link=\"link0\"/>", to = "<parent link=\"link5\"/>";
   const auto at = panda.find(from);
@@ -90,7 +91,7 @@ TEST_CASE("fuzz_urdf regressions: a kinematic loop is a one-line error, not a cr
 }
 
 TEST_CASE("fuzz_urdf regressions: a negative or zero shape size is a one-line error") {
-  std::ifstream in(default_urdf_path());
+  std::ifstream in(MAIF_SOURCE_DIR "/data/panda.urdf");
   const std::string panda((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto error_with = [&](const std::string& from, const std::string& to) {
     std::string text = panda;
@@ -117,4 +118,17 @@ TEST_CASE("fuzz_urdf regressions: a negative or zero shape size is a one-line er
   const std::string e = error_with("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 0 inf\"/>");
   CHECK(e.rfind("URDF 'bad.urdf': ", 0) == 0);
   CHECK(e.find('\n') == std::string::npos);
+}
+
+TEST_CASE("the built-in URDF is data/panda.urdf: same text, same arm") {
+  std::ifstream in(MAIF_SOURCE_DIR "/data/panda.urdf");
+  std::stringstream text;
+  text << in.rdbuf();
+  CHECK(text.str() == std::string(shipped_urdf_xml()));
+  const ArmDescription built_in = load_shipped_arm(), from_file = load_arm_urdf(MAIF_SOURCE_DIR "/data/panda.urdf");
+  REQUIRE(built_in.joints.size() == from_file.joints.size());
+  for (std::size_t j = 0; j < built_in.joints.size(); ++j) {
+    CHECK(built_in.joints[j].name == from_file.joints[j].name);
+    CHECK(built_in.joints[j].upper == from_file.joints[j].upper);
+  }
 }

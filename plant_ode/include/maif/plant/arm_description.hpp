@@ -66,7 +66,11 @@ ArmDescription load_arm_urdf(const std::string& path, const ArmLoadOptions& opti
 // The same from the URDF's XML text; `path` names it in error messages and in source_path.
 ArmDescription parse_arm_urdf(const std::string& xml, const std::string& path, const ArmLoadOptions& options = {});
 
-// The URDF shipped with the project (data/panda.urdf), located at configure time.
-std::string default_urdf_path();
+// The text of data/panda.urdf as it was at build time, compiled into the library: what the tools load
+// when no --urdf is given, so that a copied or installed binary runs from any directory.
+const char* shipped_urdf_xml();
+
+// parse_arm_urdf(shipped_urdf_xml(), ...), named "data/panda.urdf (built in)" in errors.
+ArmDescription load_shipped_arm(const ArmLoadOptions& options = {});
 
 }  // namespace maif::plant
