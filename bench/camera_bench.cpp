@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
   try {
     maif::plant::ArmLoadOptions options;
     options.with_hand = true;
-    const auto arm = maif::plant::load_arm_urdf(maif::plant::default_urdf_path(), options);
+    const auto arm = maif::plant::load_shipped_arm(options);
     const auto trajectory = babbling_trajectory(arm, 200);
     std::vector<SizeResult> results;
     for (const int size : {64, 128, 256}) results.push_back(measure(arm, size, frames, trajectory));

@@ -14,7 +14,7 @@ using namespace maif;
 namespace {
 
 bench::LatencyStats time_plant(bool with_hand, int substeps, int periods, double& realtime_factor) {
-  const plant::ArmDescription arm = plant::load_arm_urdf(plant::default_urdf_path(), {.flange_link = "link8", .with_hand = with_hand});
+  const plant::ArmDescription arm = plant::load_shipped_arm({.flange_link = "link8", .with_hand = with_hand});
   plant::PlantConfig cfg;
   cfg.substeps = substeps;
   cfg.sigmoid_friction = true;
