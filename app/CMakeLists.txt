@@ -9,6 +9,7 @@ target_link_libraries(maif_app_reports PUBLIC Eigen3::Eigen nlohmann_json::nlohm
 add_library(maif_app STATIC
   babbling.cpp
   closed_loop.cpp
+  loop_faults.cpp
   controllers.cpp
   loop_observers.cpp
   maif_controller.cpp

@@ -1,6 +1,8 @@
 #include "closed_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <deque>
 #include <stdexcept>
 
 namespace maif::app {
@@ -46,11 +48,46 @@ class GoalTracker {
   std::vector<double> starts_;
 };
 
+// Whether plant period k lies in the window of `periods` periods from start_s.
+bool in_window(long k, double start_s, long periods, double dt) {
+  const long first = std::lround(start_s / dt);
+  return k >= first && k < first + periods;
+}
+
+// The frames as the controller receives them `delay_s` after their capture (loop_faults.hpp).
+class DelayedFrames {
+ public:
+  explicit DelayedFrames(double delay_s) : delay_s_(delay_s) {}
+  void captured(double t_s, std::span<const float> image) { pending_.push_back({t_s, {image.begin(), image.end()}}); }
+  // Delivers every frame due by now_s; true when one arrived.
+  bool deliver(double now_s) {
+    bool arrived = false;
+    while (!pending_.empty() && pending_.front().t_s + delay_s_ <= now_s + 1e-9) {
+      delivered_ = std::move(pending_.front().image);
+      pending_.pop_front();
+      arrived = true;
+    }
+    return arrived;
+  }
+  bool has_frame() const { return !delivered_.empty(); }
+  std::span<const float> image() const { return delivered_; }
+
+ private:
+  struct Frame {
+    double t_s;
+    std::vector<float> image;
+  };
+  double delay_s_;
+  std::deque<Frame> pending_;
+  std::vector<float> delivered_;
+};
+
 }  // namespace
 
 ClosedLoop::ClosedLoop(plant::Plant& plant, LoopController& controller, const LoopOptions& options)
     : plant_(plant), controller_(controller), options_(options), model_(plant.arm()) {
   if (options.control_divider < 1) throw std::invalid_argument("controller divider must be >= 1");
+  if (const char* e = loop_faults_error(options.faults)) throw std::invalid_argument(e);
 }
 
 long ClosedLoop::run(const Episode& episode) {
@@ -64,17 +101,32 @@ long ClosedLoop::run(const Episode& episode) {
   bool have_goal_image = false;
   bool fresh_frame = false;  // a frame arrived since the controller's last step
   long frames = 0;
+  const LoopFaults& faults = options_.faults;
+  std::optional<DelayedFrames> delayed;
+  if (faults.frame_delay_s > 0.0) delayed.emplace(faults.frame_delay_s);
   auto vision = [&] {
     Vision v;
-    if (camera && camera->has_frame()) v.frame = camera->image();
+    if (delayed) {
+      if (delayed->has_frame()) v.frame = delayed->image();
+    } else if (camera && camera->has_frame()) {
+      v.frame = camera->image();
+    }
     v.new_frame = fresh_frame;
     if (have_goal_image) v.goal_image = goal_image;
     return v;
   };
   auto capture = [&] {  // after each plant step: a new frame, if one is due
-    if (!camera || !camera->update(plant_.state().time_s, plant_.link_poses())) return;
+    const double now = plant_.state().time_s;
+    if (camera && delayed && delayed->deliver(now)) fresh_frame = true;
+    if (faults.camera_freeze_s && now >= *faults.camera_freeze_s - 1e-9) return;
+    if (!camera || !camera->update(now, plant_.link_poses())) return;
     ++frames;
-    fresh_frame = true;
+    if (delayed) {
+      delayed->captured(now, camera->image());
+      if (delayed->deliver(now)) fresh_frame = true;
+    } else {
+      fresh_frame = true;
+    }
     for (LoopObserver* o : observers_) o->frame(*camera, controller_.belief());
   };
 
@@ -86,6 +138,9 @@ long ClosedLoop::run(const Episode& episode) {
   Eigen::VectorXd tau = Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd no_torque = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd mu;
+  plant::SensorReading stale;  // the joint dropout's last fresh reading
+  Eigen::VectorXd tau_applied(n), tau_limit(n);
+  for (int i = 0; i < n; ++i) tau_limit[i] = plant_.arm().joints[static_cast<std::size_t>(i)].effort;
   for (long k = 0; k < steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     if (goals.advance(t, observers_, camera ? &*camera : nullptr, goal_image, poses)) have_goal_image = camera.has_value();
@@ -102,12 +157,21 @@ long ClosedLoop::run(const Episode& episode) {
       s.non_finite = !mu.allFinite();
       s.flange = model_.flange_pose(mu).translation();
     } else {
-      if (k % options_.control_divider == 0) {
-        s.fault = controller_.step(plant_.sensors(), goals.goal(), vision(), tau);
+      const bool dropout = faults.joint_dropout && in_window(k, faults.joint_dropout->start_s, faults.joint_dropout->periods, dt);
+      if (dropout && k == std::lround(faults.joint_dropout->start_s / dt)) stale = plant_.sensors();
+      const bool missed = faults.missed_periods && in_window(k, faults.missed_periods->start_s, faults.missed_periods->periods, dt);
+      if (k % options_.control_divider == 0 && !missed) {
+        s.fault = controller_.step(dropout ? stale : plant_.sensors(), goals.goal(), vision(), tau);
         fresh_frame = false;
       }
       const bool tau_finite = tau.allFinite();
-      plant_.step(tau);
+      const TorqueSaturation* sat = faults.torque_saturation ? &*faults.torque_saturation : nullptr;
+      if (sat && t >= sat->start_s - 1e-9 && t < sat->start_s + sat->duration_s - 1e-9) {
+        for (int i = 0; i < n; ++i) tau_applied[i] = std::clamp(tau[i], -sat->scale * tau_limit[i], sat->scale * tau_limit[i]);
+        plant_.step(tau_applied);
+      } else {
+        plant_.step(tau);
+      }
       capture();
       const auto& st = plant_.state();
       s.t_s = st.time_s;

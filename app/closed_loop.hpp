@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "controllers.hpp"
+#include "loop_faults.hpp"
 #include "maif/plant/camera_feed.hpp"
 #include "maif/plant/plant.hpp"
 #include "maif/plant/rigid_body_model.hpp"
@@ -59,11 +60,12 @@ struct LoopOptions {
   int control_divider = 1;
   std::optional<plant::CameraFeedConfig> camera;  // the camera in the loop, if any
   MentalSimulation* imagine = nullptr;            // non-null: imagined runs with this
+  LoopFaults faults;                              // injected I/O faults (loop_faults.hpp)
 };
 
 class ClosedLoop {
  public:
-  // Throws std::invalid_argument for a divider < 1.
+  // Throws std::invalid_argument for a divider < 1 or an invalid fault.
   ClosedLoop(plant::Plant& plant, LoopController& controller, const LoopOptions& options);
   void add(LoopObserver& observer) { observers_.push_back(&observer); }
   // One episode of lround(duration / dt) plant periods. Returns the camera frames rendered.

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <optional>
 #include <string>
 
 #include "cli_parsing.hpp"
@@ -14,6 +15,7 @@
 #include "maif/kernel/maif_parameters.hpp"
 #include "maif/plant/arm_description.hpp"
 #include "maif/plant/plant.hpp"
+#include "loop_faults.hpp"
 #include "sim_loop.hpp"
 
 namespace maif::app {
@@ -54,6 +56,9 @@ struct SimFlags {
   std::string occlusion = "off";
   MaifOptions maif;
   std::string mode = "normal";
+  std::string fault_joint_dropout, fault_missed_periods, fault_torque_saturation;  // "" = off
+  std::optional<double> fault_camera_freeze_s;
+  double fault_frame_delay_s = 0.0;
   bool q0_given = false;  // --q0 given explicitly: it replaces the tasks' home start pose
 };
 
@@ -61,6 +66,42 @@ std::string controller_list() {
   std::string s;
   for (const auto& c : controllers()) s += (s.empty() ? "" : ", ") + c.name + " (" + c.help + ")";
   return s;
+}
+
+// The --fault-* flags (loop_faults.hpp); one-line errors name the flag.
+LoopFaults parse_faults(const SimFlags& f, bool camera_on) {
+  LoopFaults faults;
+  const auto start_and_count = [](const std::string& flag, const std::string& text) {
+    const Eigen::VectorXd v = parse_vector(flag, text, 2);
+    if (v[0] < 0 || v[1] < 1 || v[1] != std::floor(v[1]) || v[1] > 1e9)
+      throw std::invalid_argument(flag + ": expected 'START_S,PERIODS' with START_S >= 0 and a whole PERIODS >= 1");
+    return std::pair<double, long>{v[0], static_cast<long>(v[1])};
+  };
+  if (!f.fault_joint_dropout.empty()) {
+    const auto [start, periods] = start_and_count("--fault-joint-dropout", f.fault_joint_dropout);
+    faults.joint_dropout = JointDropout{start, periods};
+  }
+  if (!f.fault_missed_periods.empty()) {
+    const auto [start, periods] = start_and_count("--fault-missed-periods", f.fault_missed_periods);
+    faults.missed_periods = MissedPeriods{start, periods};
+  }
+  if (!f.fault_torque_saturation.empty()) {
+    const Eigen::VectorXd v = parse_vector("--fault-torque-saturation", f.fault_torque_saturation, 3);
+    faults.torque_saturation = TorqueSaturation{v[0], v[1], v[2]};
+    if (const char* e = loop_faults_error(faults))
+      throw std::invalid_argument(std::string("--fault-torque-saturation: ") + e);
+  }
+  if (f.fault_camera_freeze_s) {
+    if (!camera_on) throw std::invalid_argument("--fault-camera-freeze needs the camera in the loop");
+    faults.camera_freeze_s = *f.fault_camera_freeze_s;
+    if (const char* e = loop_faults_error(faults)) throw std::invalid_argument(std::string("--fault-camera-freeze: ") + e);
+  }
+  if (f.fault_frame_delay_s != 0.0) {
+    if (!camera_on) throw std::invalid_argument("--fault-frame-delay needs the camera in the loop");
+    faults.frame_delay_s = f.fault_frame_delay_s;
+    if (const char* e = loop_faults_error(faults)) throw std::invalid_argument(std::string("--fault-frame-delay: ") + e);
+  }
+  return faults;
 }
 
 void run(const SimFlags& f) {
@@ -189,6 +230,8 @@ void run(const SimFlags& f) {
     config["occlusion"] = setup.camera->disturbance.occluded;
   }
   if (f.controller == "bpc") config["bpc_goal_filter_s"] = f.bpc_goal_filter_s;
+  setup.faults = parse_faults(f, camera_on);
+  if (setup.faults.any()) config["faults"] = nlohmann::json::parse(loop_faults_json(setup.faults));
   setup.config_json = config.dump();
 
   const SimSummary s = run_simulation(plant, *controller, setup);
@@ -279,6 +322,17 @@ void add_sim_command(CLI::App& app) {
                   "normal, or imagine: the paper's mental simulation (MAIF's belief driven by the goal terms "
                   "alone, no robot); writes the imagined joint and goal-image errors")
       ->capture_default_str();
+  sim->add_option("--fault-joint-dropout", flags->fault_joint_dropout,
+                  "Fault: stale joint sensors 'START_S,PERIODS' (the reading at START_S for PERIODS plant periods)");
+  sim->add_option("--fault-missed-periods", flags->fault_missed_periods,
+                  "Fault: the controller is not called for 'START_S,PERIODS' plant periods (the last torque is held)");
+  sim->add_option("--fault-camera-freeze", flags->fault_camera_freeze_s,
+                  "Fault: no new camera frame from this time [s] on (the controller keeps the last)");
+  sim->add_option("--fault-frame-delay", flags->fault_frame_delay_s,
+                  "Fault: each frame reaches the controller this long [s, <= 1] after its capture")
+      ->capture_default_str();
+  sim->add_option("--fault-torque-saturation", flags->fault_torque_saturation,
+                  "Fault: 'START_S,DURATION_S,SCALE': the motors get at most SCALE x tau_max for DURATION_S");
   // The defaults printed are the kernel's one MAIF tuning (kernel::MaifTuning).
   const kernel::MaifTuning<double> tuned;
   const auto dflt = [](double v) {

@@ -76,7 +76,7 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
   std::int64_t command_rate_limited = 0, command_saturated = 0, motor_rate_limited = 0, motor_saturated = 0;
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t e = 0; e < setup.episodes.size(); ++e) {
-    ClosedLoop loop(plant, controller, LoopOptions{setup.control_divider, setup.camera, imaginer});
+    ClosedLoop loop(plant, controller, LoopOptions{setup.control_divider, setup.camera, imaginer, setup.faults});
     ReachRecorder reach;
     loop.add(reach);
     std::optional<TraceWriter> trace;  // the first episode's

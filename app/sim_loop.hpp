@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "controllers.hpp"
+#include "loop_faults.hpp"
 #include "maif/plant/camera_feed.hpp"
 #include "maif/plant/plant.hpp"
 #include "reach_tasks.hpp"
@@ -38,6 +39,7 @@ struct SimSetup {
   // runs on the goal terms alone (no robot, no action); trace.csv then holds t, the imagined joints
   // mu1..7, the goals qd1..7, the goal-image error img_goal_err and ee_err = |FK(mu) - FK(q_d)|.
   bool imagine = false;
+  LoopFaults faults;  // injected I/O faults (loop_faults.hpp), in every episode
 };
 
 struct SimSummary {
