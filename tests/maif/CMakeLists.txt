@@ -15,10 +15,12 @@ target_compile_options(maif_no_exceptions_maif PRIVATE -fno-exceptions -fno-rtti
 target_compile_definitions(maif_no_exceptions_maif PRIVATE MAIF_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(maif_no_exceptions_maif PRIVATE maif_warnings maif_model_mvae128_random maif_model_paper_random)
 
+# Not in the ASan+UBSan tree: the two full-size models make it the slowest suite there (31 s of a
+# 35 s sanitizer run, plus their build); the same kernel templates run under the sanitizers on the
+# small fixtures of maif_layer_tests (every layer kind, both paths, the MAIF step).
 maif_add_doctest(NAME maif_model_tests
   SOURCES test_decoder_vs_trainer.cpp test_maif_step.cpp test_no_exceptions_maif.cpp
-  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_no_exceptions_maif
-  LABELS sanitize)
+  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_no_exceptions_maif)
 
 maif_add_doctest(NAME maif_codegen_tests SOURCES test_codegen.cpp LIBS maif_nets nlohmann_json::nlohmann_json)
 target_compile_definitions(maif_codegen_tests PRIVATE MAIF_CODEGEN_EXE="$<TARGET_FILE:maif-codegen>")
