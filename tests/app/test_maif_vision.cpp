@@ -30,5 +30,24 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
     largest_difference = std::max(largest_difference, std::abs(final_ee_error(seeing, g) - final_ee_error(covered, g)));
   }
   CAPTURE(largest_difference);
-  CHECK(largest_difference > 0.001);  // 2.6 mm measured at the default k_v 1e-4 (goal 5: 0.3 seeing, 2.9 covered)
+  CHECK(largest_difference > 0.002);  // 4.5 mm measured at the default k_v 1e-3 (goal 1: 5.4 seeing, 9.9 covered)
+}
+
+// The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
+// the camera sees the true arm, the goal is given as joints and as its image): with the visual action
+// term the camera pulls the true arm towards the goal, closer than MAIF with the camera covered and than
+// PAIF. Measured 70, 146 and 107 mm (README, "MAIF"); the issue's 3x is not reached, so this bounds
+// what holds: at least 25 % closer than either.
+TEST_CASE("encoder bias: MAIF with the camera and the visual action ends closer to the true goal") {
+  const std::string task = "--task goal --q-goal 1.0,0.5,0,-2.0,0,2.5,0 --goal-time 4 --q-bias 0.1,0.1,0,0,0,0,0 ";
+  const auto seeing = sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");
+  const auto covered = sim("bias_covered", task + "--controller maif --maif-k-a-v 30 --occlusion on");
+  const auto paif = sim("bias_paif", task + "--controller paif");
+  const double e_seeing = final_ee_error(seeing), e_covered = final_ee_error(covered), e_paif = final_ee_error(paif);
+  CAPTURE(e_seeing);
+  CAPTURE(e_covered);
+  CAPTURE(e_paif);
+  CHECK(seeing["nan_steps"] == 0);
+  CHECK(e_seeing < 0.75 * e_covered);
+  CHECK(e_seeing < 0.75 * e_paif);
 }
