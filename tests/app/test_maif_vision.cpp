@@ -30,7 +30,7 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
     largest_difference = std::max(largest_difference, std::abs(final_ee_error(seeing, g) - final_ee_error(covered, g)));
   }
   CAPTURE(largest_difference);
-  CHECK(largest_difference > 0.002);  // 4.5 mm measured at the default k_v 1e-3 (goal 1: 5.4 seeing, 9.9 covered)
+  CHECK(largest_difference > 0.002);  // 3.9 mm measured at the default k_v 5e-4 (goal 2: 1.2 seeing, 5.1 covered)
 }
 
 // The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
