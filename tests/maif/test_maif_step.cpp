@@ -164,8 +164,9 @@ TEST_CASE("MAIF pixel precisions: the paper code's std mask and the paper text's
   for (std::size_t i = 0; i < M::image_size; ++i) {
     const float var = M::sigma_v[i];
     zeros += var == 0.0f;
-    CHECK(mask->pixel_precision()[i] == doctest::Approx(std::sqrt(var) / 0.0135f));
-    CHECK(inverse->pixel_precision()[i] == doctest::Approx(1.0f / std::fmax(var, 0.01f)));
+    // Bit for bit what the formulas give in float (the std mask reads the generator's baked square roots).
+    CHECK(mask->pixel_precision(i) == std::sqrt(var) / 0.0135f);
+    CHECK(inverse->pixel_precision(i) == 1.0f / std::fmax(var, 0.01f));
   }
   CHECK(zeros > 0);  // the fixture has static background pixels; both rules keep them finite
 }
@@ -231,6 +232,7 @@ TEST_CASE("MAIF visual period: the image terms run every N-th step and only with
   // A frame that only arrives on a non-visual step is not used; the goal image alone runs the decoder.
   const MaifGoal<float, 7> with_image{filled<float, 7>(0.1f), rig->goal_image.data()};
   CHECK(rig->state.step_count % 4 == 0);
+  CHECK(rig->state.visual_phase == 0);
   CHECK(rig->maif.step(rig->state, rig->ws, sensors, nullptr, with_image).visual_updated);
   CHECK(!rig->maif.step(rig->state, rig->ws, sensors, rig->image.data(), with_image).visual_updated);
 }

@@ -39,7 +39,6 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <iterator>
 #include <type_traits>
 #include <utility>
 
@@ -83,12 +82,19 @@ inline T activation_vjp(T y, T dy) {
   }
 }
 
+// The element count of a C array (std::size without <iterator>, which pulls in iostream and locale
+// headers that an embedded toolchain need not ship).
+template <class E, std::size_t Count>
+constexpr std::size_t layer_extent(const E (&)[Count]) {
+  return Count;
+}
+
 template <class L>
 constexpr void check_layer() {
   static_assert(L::desc.kind == LayerKind::fully_connected || L::desc.kind == LayerKind::conv_transpose2d,
                 "the MAIF kernel's decoders support fully connected and transposed-convolution layers");
-  static_assert(std::size(L::weight) == L::desc.weight_count(), "weight count");
-  static_assert(std::size(L::bias) == L::desc.bias_count(), "bias count");
+  static_assert(layer_extent(L::weight) == L::desc.weight_count(), "weight count");
+  static_assert(layer_extent(L::bias) == L::desc.bias_count(), "bias count");
 }
 
 // The fast path reads a transposed convolution's weights in the packed layouts.
@@ -96,8 +102,8 @@ template <class L>
 constexpr void check_packed_layer() {
   check_layer<L>();
   if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
-    static_assert(std::size(L::forward_weights) == conv_t_packed_size(L::desc), "packed forward weight count");
-    static_assert(std::size(L::vjp_weights) == conv_t_packed_size(L::desc), "packed VJP weight count");
+    static_assert(layer_extent(L::forward_weights) == conv_t_packed_size(L::desc), "packed forward weight count");
+    static_assert(layer_extent(L::vjp_weights) == conv_t_packed_size(L::desc), "packed VJP weight count");
   }
 }
 

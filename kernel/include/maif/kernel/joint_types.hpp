@@ -2,6 +2,8 @@
 // Joint-space value types shared by every controller kernel: a fixed-size joint vector, the sensor
 // sample a controller reads each control step, and the two helpers the kernels need on them.
 // Scalar-generic (T may be float, double or a fixed-point type), no heap, standard library only.
+#include "maif/kernel/build_checks.hpp"
+
 #include <array>
 #include <cmath>
 #include <cstddef>

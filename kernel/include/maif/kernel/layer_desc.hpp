@@ -11,6 +11,8 @@
 //   which is a reshape of the flat output (PyTorch's `view`).
 // - Conv2d weight [out_c, in_c, k, k], ConvTranspose2d weight [in_c, out_c, k, k], bias [out_c].
 //   Pools (2x2, stride 2) have no parameters.
+#include "maif/kernel/build_checks.hpp"
+
 #include <array>
 #include <cstddef>
 #include <cstdint>

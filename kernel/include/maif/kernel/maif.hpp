@@ -45,7 +45,7 @@
 // step in 100 with a 10 Hz camera at 1 kHz), so one visual VJP per step still serves the z update and d_v.
 //
 // Visual term every N steps: with visual_period = N the image terms (sensory and goal) and hence the
-// visual decoder's forward and VJP run only on steps with step_count % N == 0, and on those only if
+// visual decoder's forward and VJP run only on every N-th committed step (visual_phase == 0), and on those only if
 // the caller passes an image (a camera that has no new frame passes nullptr: no sensory image term
 // that step; the goal image term still runs if a goal image is given). Other steps run only the
 // joint decoder (~100x cheaper). The image terms are not rescaled by N: k_v acts per visual step.
@@ -70,13 +70,14 @@
 //   static MaifState<float, M> state;  static MaifWorkspace<float, M> ws;   // caller-owned, no heap
 //   maif.reset(state, z0, first_sensors);  maif.warm_up(state, ws, first_sensors, first_image, 300);
 //   every dt: auto out = maif.step(state, ws, sensors, image_or_null, MaifGoal<float, 7>{q_d, I_d});
-// The controller object holds the per-pixel precisions (image_size values), the workspace every
-// decoder activation: both are large (~0.1-0.5 MB), so keep them static or inside a heap-allocated
-// owner, not on a small stack.
+// The controller object is small (gains and limits); the workspace holds every decoder activation
+// and is large (~0.1-0.5 MB), so keep it static or inside a heap-allocated owner, not on a small
+// stack. The C interface (maif/maif.h) places all three in one caller-provided block.
 #include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "maif/kernel/control_output.hpp"
 #include "maif/kernel/decoder.hpp"
@@ -104,7 +105,9 @@ struct MaifState {
   JointVector<T, N> action{};             // integrated action u, N m
   JointVector<T, N> visual_error{};       // d_v of the last camera frame, rad (0 unless k_a_v > 0)
   T free_energy = T(0);                   // F of the last committed step
-  std::uint64_t step_count = 0;           // committed step() / imagine() calls since reset
+  std::uint32_t step_count = 0;           // committed step() / imagine() calls since reset (wraps
+                                          // after 2^32 steps, 49.7 days at 1 kHz; nothing depends on it)
+  std::uint32_t visual_phase = 0;         // steps since the last visual step, 0 .. visual_period - 1
   SafetyState<T, N> safety{};
 };
 
@@ -148,22 +151,13 @@ class Maif {
   static_assert(DecoderShape<typename Model::proprio_decoder>::input_size == latent_size, "latent size");
 
   // `parameters` must pass parameters_error() and `limits` limits_error().
-  Maif(const Parameters& parameters, const JointLimits<T, N>& limits)
+  constexpr Maif(const Parameters& parameters, const JointLimits<T, N>& limits)
       : parameters_(parameters), safety_(limits, parameters.dt) {
-    using std::sqrt;
     for (std::size_t i = 0; i < N; ++i) {
       p_q_[i] = T(1) / parameters.var_q[i];
       p_qdot_[i] = T(1) / parameters.var_qdot[i];
       p_mu_[i] = T(1) / parameters.var_mu[i];
       p_muprime_[i] = T(1) / parameters.var_muprime[i];
-    }
-    for (std::size_t p = 0; p < image_size; ++p) {
-      const T var = T(Model::sigma_v[p]);
-      if (parameters.pixel_weighting == PixelWeighting::std_mask) {
-        pixel_precision_[p] = sqrt(var) / parameters.visual_mask_scale;
-      } else {
-        pixel_precision_[p] = T(1) / (var > parameters.var_v_min ? var : parameters.var_v_min);
-      }
     }
   }
 
@@ -180,6 +174,7 @@ class Maif {
     state.visual_error = filled<T, N>(T(0));
     state.free_energy = T(0);
     state.step_count = 0;
+    state.visual_phase = 0;
     safety_.reset(state.safety);
     SafetyStatus status{};
     status.non_finite_input = !finite;
@@ -201,17 +196,15 @@ class Maif {
   // the frame arrived since the last step (only the visual action, k_a_v > 0, distinguishes).
   Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal,
               bool new_frame = true) const {
-    const bool visual = state.step_count % static_cast<std::uint64_t>(parameters_.visual_period) == 0;
-    Output out = update(state, ws, &sensors, image, &goal, visual, true, new_frame);
-    if (!out.status.fault()) ++state.step_count;
+    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true, new_frame);
+    if (!out.status.fault()) advance(state);
     return out;
   }
 
   // One step of mental simulation: the goal terms only, no sensors, no action.
   Output imagine(State& state, Workspace& ws, const Goal& goal) const {
-    const bool visual = state.step_count % static_cast<std::uint64_t>(parameters_.visual_period) == 0;
-    Output out = update(state, ws, nullptr, nullptr, &goal, visual, false);
-    if (!out.status.fault()) ++state.step_count;
+    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false);
+    if (!out.status.fault()) advance(state);
     return out;
   }
 
@@ -224,7 +217,17 @@ class Maif {
   }
 
   constexpr const Parameters& parameters() const { return parameters_; }
-  const T* pixel_precision() const { return pixel_precision_.data(); }
+
+  // w_p of pixel p (PixelWeighting). Computed where it is used rather than kept in a table: the
+  // controller then holds no image-sized array (no RAM table, nothing to initialise at start-up), and
+  // the std mask's square roots come baked into the model's read-only data when maif-codegen provides
+  // them (Model::sigma_v_sqrt, used for T = float, where it equals sqrt(T(sigma_v)) bit for bit,
+  // IEEE square roots being correctly rounded). One division per pixel on a visual step.
+  T pixel_precision(std::size_t p) const {
+    if (parameters_.pixel_weighting == PixelWeighting::std_mask) return pixel_std(p) / parameters_.visual_mask_scale;
+    const T var = T(Model::sigma_v[p]);
+    return T(1) / (var > parameters_.var_v_min ? var : parameters_.var_v_min);
+  }
 
   // Multiply-adds of one step: both decoders forward + VJP on a visual step, the joint decoder's only
   // otherwise (element-wise work not counted).
@@ -234,6 +237,24 @@ class Maif {
   }
 
  private:
+  // The step counters after a committed step: visual_phase counts 0 .. visual_period - 1 (a 32-bit
+  // compare instead of a 64-bit modulo, which a 32-bit MCU does in a library call every step).
+  static void advance(State& state, std::uint32_t period) {
+    ++state.step_count;
+    state.visual_phase = state.visual_phase + 1 >= period ? 0 : state.visual_phase + 1;
+  }
+  void advance(State& state) const { advance(state, static_cast<std::uint32_t>(parameters_.visual_period)); }
+
+  // sqrt(Sigma_v,p): baked by the generator when the model carries it, else computed.
+  static T pixel_std(std::size_t p) {
+    if constexpr (std::is_same_v<T, float> && requires { Model::sigma_v_sqrt[0]; }) {
+      return Model::sigma_v_sqrt[p];
+    } else {
+      using std::sqrt;
+      return sqrt(T(Model::sigma_v[p]));
+    }
+  }
+
   // The common law. sensors == nullptr: no sensory terms; goal == nullptr: no goal terms;
   // visual_step: the image terms may run; act: integrate and send the action.
   Output update(State& state, Workspace& ws, const Sensors* sensors, const T* image, const Goal* goal,
@@ -279,19 +300,20 @@ class Maif {
       T* cv = ws.visual.output_cotangent();
       T sensed_sq = T(0), goal_sq = T(0), weighted_sq = T(0);
       for (std::size_t p = 0; p < image_size; ++p) {
+        const T w = pixel_precision(p);
         T e = T(0);
         if (sensed_image) {
           const T e_v = sensed_image[p] - g[p];
           e += e_v;
           sensed_sq += e_v * e_v;
-          weighted_sq += pixel_precision_[p] * e_v * e_v;
+          weighted_sq += w * e_v * e_v;
         }
         if (goal_image) {
           const T e_d = goal_image[p] - g[p];
           e += e_d;
           goal_sq += e_d * e_d;
         }
-        cv[p] = parameters_.k_v * pixel_precision_[p] * e;
+        cv[p] = parameters_.k_v * w * e;
       }
       const JointVector<T, 3> sums = {sensed_sq, goal_sq, weighted_sq};
       if (!all_finite(sums)) {  // the decoder output is finite, so an image was not
@@ -375,7 +397,6 @@ class Maif {
 
   Parameters parameters_;
   Vector p_q_{}, p_qdot_{}, p_mu_{}, p_muprime_{};
-  std::array<T, image_size> pixel_precision_{};
   TorqueSafety<T, N> safety_;
 };
 

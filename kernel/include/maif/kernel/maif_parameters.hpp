@@ -49,7 +49,7 @@ struct MaifParameters {
   PixelWeighting pixel_weighting = PixelWeighting::std_mask;
   T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
   T var_v_min = T(0.001);           // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
-  int visual_period = 1;            // image terms on steps with step_count % visual_period == 0
+  int visual_period = 1;            // image terms on every visual_period-th step (maif.hpp)
   T k_a_v = T(0);                   // visual action weight (maif.hpp); 0 = the paper's action law
   // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
   JointVector<T, N> var_qdot = filled<T, N>(T(1.05));   // Sigma_qdot [rad^2/s^2] (paper code)

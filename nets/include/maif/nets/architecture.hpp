@@ -251,17 +251,45 @@ constexpr Architecture paper() {
   return a;
 }
 
-inline constexpr std::array<std::string_view, 2> architecture_names{"mvae128", "paper"};
+// A small test fixture with mvae128's structure at 32x32 (latent 1x8x8), not a controller: the golden
+// traces (data/golden/) and the Cortex-M7 image under QEMU run it, because a whole trace of it replays
+// in well under a second even emulated. ReLU and identity only (no libm-dependent activation), so
+// its outputs are the same bits wherever IEEE float arithmetic is.
+constexpr Architecture fixture32() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  const Shape3 latent{1, 8, 8};
+  Architecture a{"fixture32", 32, 32, latent, {}, {}, {}, {}};
+  a.visual_encoder = NetworkBuilder("enc_v", {1, 32, 32})
+                         .conv(4, 4, 2, 1, R)  // 4x16x16
+                         .conv(8, 4, 2, 1, R)  // 8x8x8
+                         .conv(2, 3, 1, 1, I)  // 2x8x8: mu_v, logvar_v
+                         .net;
+  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count, 1, 1}).fc({32, 1, 1}, R).fc(latent, I).net;
+  a.visual_decoder = NetworkBuilder("dec_v", latent)
+                         .fc({8, 8, 8}, R)
+                         .conv_t(4, 4, 2, 1, R)  // 4x16x16
+                         .conv_t(1, 4, 2, 1, I)  // 1x32x32
+                         .net;
+  a.proprio_decoder = NetworkBuilder("dec_q", latent)
+                          .fc({32, 1, 1}, R)
+                          .fc({joint_count, 1, 1}, I)
+                          .net;
+  return a;
+}
+
+inline constexpr std::array<std::string_view, 3> architecture_names{"mvae128", "paper", "fixture32"};
 
 // Looks an architecture up by its name; false if there is none of that name.
 constexpr bool find_architecture(std::string_view name, Architecture& out) {
   if (name == "mvae128") { out = mvae128(); return true; }
   if (name == "paper") { out = paper(); return true; }
+  if (name == "fixture32") { out = fixture32(); return true; }
   return false;
 }
 
 static_assert(architecture_is_consistent(mvae128()));
 static_assert(architecture_is_consistent(paper()));
+static_assert(architecture_is_consistent(fixture32()));
 // The controller's speed budget: both decoders forward at or under ~10M multiply-adds.
 static_assert(mvae128().decoder_multiply_adds() <= 10'000'000);
 

@@ -1,0 +1,22 @@
+# Golden traces (data/golden/README.md): the file format and its bit-exact replay (maif_golden_check:
+# stdio only, no heap; also what the Cortex-M7 image under QEMU runs), the recorder and the
+# maif-golden tool (host). The replay is the C interface's code, which maif_c and maif_add_c_model
+# build pinned (-ffp-contract=off, no -march); these files hold no float arithmetic of their own.
+add_library(maif_golden_check STATIC golden_format.cpp golden_check.cpp)
+target_include_directories(maif_golden_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(maif_golden_check PUBLIC maif_c PRIVATE maif_warnings)
+target_compile_options(maif_golden_check PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)
+
+if(CMAKE_CROSSCOMPILING OR NOT TARGET maif_c_fixture32)
+  return()
+endif()
+add_library(maif_golden_tool STATIC golden_record.cpp golden_tool.cpp)
+target_link_libraries(maif_golden_tool PUBLIC maif_golden_check PRIVATE maif_warnings)
+target_compile_options(maif_golden_tool PRIVATE -ffp-contract=off)
+
+add_executable(maif-golden golden_tool_main.cpp)
+target_link_libraries(maif-golden PRIVATE maif_golden_tool maif_c_fixture32 maif_warnings)
+if(TARGET maif_c_mvae128)
+  target_link_libraries(maif-golden PRIVATE maif_c_mvae128)
+  target_compile_definitions(maif-golden PRIVATE MAIF_GOLDEN_HAS_MVAE128)
+endif()

@@ -1,0 +1,301 @@
+#include "golden_check.hpp"
+
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+#include "golden_format.hpp"
+#include "golden_params.hpp"
+
+namespace maif::golden {
+namespace {
+
+void say(CheckResult& r, const char* path, const char* format, ...) {
+  int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
+  if (n < 0 || static_cast<std::size_t>(n) >= sizeof r.message) n = 0;
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args);
+  va_end(args);
+}
+
+// Carves aligned pieces off the caller's arena.
+struct Arena {
+  unsigned char* next;
+  std::size_t left;
+  void* take(std::size_t size, std::size_t align) {
+    const std::size_t pad = (align - reinterpret_cast<std::uintptr_t>(next) % align) % align;
+    if (pad + size > left) return nullptr;
+    void* p = next + pad;
+    next += pad + size;
+    left -= pad + size;
+    return p;
+  }
+};
+
+struct Expected {
+  float torque[MAIF_JOINTS];
+  std::uint32_t fault;
+  float free_energy;
+  float mu[MAIF_JOINTS], mu_prime[MAIF_JOINTS];
+  float image_error, goal_image_error;
+  std::uint32_t visual_updated;
+};
+
+// The first output word that differs, as "name[i]" with both bit patterns; false when all agree.
+bool differs(const float* want, const float* got, std::size_t n, const char* name, char* what, std::size_t size) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t a = float_bits(want[i]), b = float_bits(got[i]);
+    if (a != b) {
+      std::snprintf(what, size, "%s[%u] recorded 0x%08lx, replayed 0x%08lx (%.9g vs %.9g)", name,
+                    static_cast<unsigned>(i), static_cast<unsigned long>(a), static_cast<unsigned long>(b),
+                    static_cast<double>(want[i]), static_cast<double>(got[i]));
+      return true;
+    }
+  }
+  return false;
+}
+
+bool differs_word(std::uint32_t want, std::uint32_t got, const char* name, char* what, std::size_t size) {
+  if (want == got) return false;
+  std::snprintf(what, size, "%s recorded 0x%08lx, replayed 0x%08lx", name, static_cast<unsigned long>(want),
+                static_cast<unsigned long>(got));
+  return true;
+}
+
+const char* kind_name(std::uint32_t c) {
+  return c == 1 ? "PAIF" : c == 2 ? "BPC" : c == 3 ? "MAIF" : "?";
+}
+
+}  // namespace
+
+CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena_memory,
+                       std::size_t arena_size) {
+  CheckResult r;
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    say(r, path, "cannot open the golden file");
+    return r;
+  }
+  WordReader in(f);
+  Arena arena{static_cast<unsigned char*>(arena_memory), arena_size};
+  // Every early exit below closes the file and returns r with its message set.
+  auto finish = [&]() -> CheckResult {
+    std::fclose(f);
+    return r;
+  };
+  auto truncated = [&]() -> CheckResult {
+    say(r, path, "truncated: the file ends at word %lu (format version %lu)", static_cast<unsigned long>(in.words()),
+        static_cast<unsigned long>(format_version));
+    return finish();
+  };
+
+  std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
+  if (!in.read(m0) || !in.read(m1)) return truncated();
+  if (m0 != magic_0 || m1 != magic_1) {
+    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
+    return finish();
+  }
+  if (!in.read(version)) return truncated();
+  if (version != format_version) {
+    say(r, path, "format version %lu, this build reads version %lu: re-record it", static_cast<unsigned long>(version),
+        static_cast<unsigned long>(format_version));
+    return finish();
+  }
+  if (!in.read(kind)) return truncated();
+  if (kind < 1 || kind > 3) {
+    say(r, path, "unknown controller %lu", static_cast<unsigned long>(kind));
+    return finish();
+  }
+  char hash[hash_words * 4 + 1] = {};
+  for (std::size_t i = 0; i < hash_words; ++i) {
+    std::uint32_t w = 0;
+    if (!in.read(w)) return truncated();
+    for (int b = 0; b < 4; ++b) hash[4 * i + b] = static_cast<char>((w >> (8 * b)) & 0xffu);
+  }
+  std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
+  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+
+  const maif_model* model = nullptr;
+  maif_model_info info{};
+  if (kind == 3) {
+    for (std::size_t i = 0; i < model_count && !model; ++i) {
+      maif_maif_model_info_get(models[i], &info);
+      if (std::strncmp(info.weights_sha256, hash, hash_words * 4) == 0) model = models[i];
+    }
+    if (!model) {
+      say(r, path, "recorded with model sha256 %.12s..., which this build does not link: regenerate the model or "
+          "re-record", hash);
+      return finish();
+    }
+    if (image_size != info.image_height * info.image_width) {
+      say(r, path, "image size %lu, the model's is %lu", static_cast<unsigned long>(image_size),
+          static_cast<unsigned long>(info.image_height * info.image_width));
+      return finish();
+    }
+  } else if (image_size != 0 || warm_up != 0) {
+    say(r, path, "a %s file with images or warm-up", kind_name(kind));
+    return finish();
+  }
+
+  const std::size_t want_words = kind == 1 ? paif_param_words : kind == 2 ? bpc_param_words : maif_param_words;
+  if (param_words != want_words) {
+    say(r, path, "%lu parameter words, %s of format version 1 has %lu", static_cast<unsigned long>(param_words),
+        kind_name(kind), static_cast<unsigned long>(want_words));
+    return finish();
+  }
+  maif_paif_params paif_params{};
+  maif_bpc_params bpc_params{};
+  maif_maif_params maif_params{};
+  maif_limits limits{};
+  const bool params_read = kind == 1   ? read_fields(in, paif_params)
+                           : kind == 2 ? read_fields(in, bpc_params)
+                                       : read_fields(in, maif_params);
+  if (!params_read || !read_fields(in, limits)) return truncated();
+
+  maif_sensors initial{};
+  if (!in.read_floats(initial.q, MAIF_JOINTS) || !in.read_floats(initial.qdot, MAIF_JOINTS)) return truncated();
+
+  // Controller and frames in the arena.
+  float* frame = nullptr;
+  float* goal_image = nullptr;
+  maif_paif* paif = nullptr;
+  maif_bpc* bpc = nullptr;
+  maif_maif* maif = nullptr;
+  maif_error e = MAIF_OK;
+  if (kind == 1) {
+    void* m = arena.take(maif_paif_size(), maif_paif_align());
+    e = m ? maif_paif_init(m, maif_paif_size(), &paif_params, &limits, &paif) : MAIF_E_SIZE;
+    if (e == MAIF_OK) e = maif_paif_reset(paif, &initial);
+  } else if (kind == 2) {
+    void* m = arena.take(maif_bpc_size(), maif_bpc_align());
+    e = m ? maif_bpc_init(m, maif_bpc_size(), &bpc_params, &limits, &bpc) : MAIF_E_SIZE;
+    if (e == MAIF_OK) e = maif_bpc_reset(bpc, &initial);
+  } else {
+    void* m = arena.take(maif_maif_size(model), maif_maif_align(model));
+    frame = static_cast<float*>(arena.take(image_size * sizeof(float), alignof(float)));
+    goal_image = static_cast<float*>(arena.take(image_size * sizeof(float), alignof(float)));
+    if (!m || !frame || !goal_image) {
+      say(r, path, "the arena (%lu bytes) is too small for %s with model %s", static_cast<unsigned long>(arena_size),
+          kind_name(kind), info.name);
+      return finish();
+    }
+    e = maif_maif_init(model, m, maif_maif_size(model), &maif_params, &limits, &maif);
+    std::uint32_t has_image = 0;
+    if (!in.read(has_image)) return truncated();
+    if (has_image > 1) {
+      say(r, path, "bad initial-frame flag %lu", static_cast<unsigned long>(has_image));
+      return finish();
+    }
+    if (has_image && !in.read_floats(frame, image_size)) return truncated();
+    if (e == MAIF_OK) e = maif_maif_reset(maif, &initial, has_image ? frame : nullptr, warm_up);
+  }
+  if (e != MAIF_OK) {
+    say(r, path, "the recorded start is refused: %s", maif_error_string(e));
+    return finish();
+  }
+
+  std::uint32_t fault_steps = 0, visual_steps = 0;
+  bool have_frame = kind == 3, have_goal_image = false;  // the initial frame (if any) is the latest one
+  char what[200];
+  for (std::uint32_t k = 0; k < steps; ++k) {
+    maif_sensors s{};
+    float goal[MAIF_JOINTS];
+    std::uint32_t flags = 0;
+    if (!in.read_floats(s.q, MAIF_JOINTS) || !in.read_floats(s.qdot, MAIF_JOINTS) ||
+        !in.read_floats(goal, MAIF_JOINTS) || !in.read(flags))
+      return truncated();
+    if ((flags & ~known_flags) != 0 || (kind != 3 && flags != 0)) {
+      say(r, path, "step %lu: bad flags 0x%lx", static_cast<unsigned long>(k), static_cast<unsigned long>(flags));
+      return finish();
+    }
+    if (flags & flag_new_frame) {
+      if (!in.read_floats(frame, image_size)) return truncated();
+      have_frame = true;
+    }
+    if (flags & flag_new_goal_image) {
+      if (!in.read_floats(goal_image, image_size)) return truncated();
+      have_goal_image = true;
+    }
+    if (((flags & flag_image) && !have_frame) || ((flags & flag_goal_image) && !have_goal_image)) {
+      say(r, path, "step %lu: uses a frame the file never gave", static_cast<unsigned long>(k));
+      return finish();
+    }
+    Expected want{};
+    if (!in.read_floats(want.torque, MAIF_JOINTS) || !in.read(want.fault) || !in.read_float(want.free_energy))
+      return truncated();
+    if (kind == 3 && (!in.read_floats(want.mu, MAIF_JOINTS) || !in.read_floats(want.mu_prime, MAIF_JOINTS) ||
+                      !in.read_float(want.image_error) || !in.read_float(want.goal_image_error) ||
+                      !in.read(want.visual_updated)))
+      return truncated();
+
+    Expected got{};
+    if (kind == 1 || kind == 2) {
+      maif_output o{};
+      e = kind == 1 ? maif_paif_step(paif, &s, goal, &o) : maif_bpc_step(bpc, &s, goal, &o);
+      std::memcpy(got.torque, o.torque, sizeof got.torque);
+      got.fault = o.fault;
+      got.free_energy = o.free_energy;
+    } else {
+      maif_maif_output o{};
+      e = maif_maif_step(maif, &s, (flags & flag_image) ? frame : nullptr, goal,
+                         (flags & flag_goal_image) ? goal_image : nullptr, (flags & flag_new_frame) ? 1 : 0, &o);
+      std::memcpy(got.torque, o.torque, sizeof got.torque);
+      got.fault = o.fault;
+      got.free_energy = o.free_energy;
+      std::memcpy(got.mu, o.mu, sizeof got.mu);
+      std::memcpy(got.mu_prime, o.mu_prime, sizeof got.mu_prime);
+      got.image_error = o.image_error;
+      got.goal_image_error = o.goal_image_error;
+      got.visual_updated = static_cast<std::uint32_t>(o.visual_updated);
+    }
+    if (e != MAIF_OK) {
+      say(r, path, "step %lu: %s", static_cast<unsigned long>(k), maif_error_string(e));
+      return finish();
+    }
+    const bool bad =
+        differs(want.torque, got.torque, MAIF_JOINTS, "torque", what, sizeof what) ||
+        differs_word(want.fault, got.fault, "fault", what, sizeof what) ||
+        differs(&want.free_energy, &got.free_energy, 1, "free_energy", what, sizeof what) ||
+        (kind == 3 && (differs(want.mu, got.mu, MAIF_JOINTS, "mu", what, sizeof what) ||
+                       differs(want.mu_prime, got.mu_prime, MAIF_JOINTS, "mu_prime", what, sizeof what) ||
+                       differs(&want.image_error, &got.image_error, 1, "image_error", what, sizeof what) ||
+                       differs(&want.goal_image_error, &got.goal_image_error, 1, "goal_image_error", what,
+                               sizeof what) ||
+                       differs_word(want.visual_updated, got.visual_updated, "visual_updated", what, sizeof what)));
+    fault_steps += (want.fault & MAIF_FAULT_MASK) != 0;
+    visual_steps += want.visual_updated != 0;
+    if (bad) {
+      say(r, path, "%s step %lu: %s", kind_name(kind), static_cast<unsigned long>(k), what);
+      r.steps = k;
+      return finish();
+    }
+  }
+  const std::uint32_t crc_before = in.crc();
+  std::uint32_t end = 0, crc = 0;
+  if (!in.read(end) || !in.read(crc)) return truncated();
+  // The CRC covers everything before the CRC word, the trailer magic included.
+  const unsigned char end_bytes[4] = {static_cast<unsigned char>(end), static_cast<unsigned char>(end >> 8),
+                                      static_cast<unsigned char>(end >> 16), static_cast<unsigned char>(end >> 24)};
+  if (end != trailer_magic) {
+    say(r, path, "no GEND trailer after %lu steps", static_cast<unsigned long>(steps));
+    return finish();
+  }
+  if (crc32_update(crc_before, end_bytes, 4) != crc) {
+    say(r, path, "CRC-32 mismatch: the file is corrupt");
+    return finish();
+  }
+  unsigned char extra = 0;
+  if (std::fread(&extra, 1, 1, f) == 1) {
+    say(r, path, "bytes after the trailer");
+    return finish();
+  }
+  r.ok = true;
+  r.steps = steps;
+  say(r, path, "%s%s%s, %lu steps bit-exact (%lu fault steps, %lu visual steps)", kind_name(kind),
+      kind == 3 ? " " : "", kind == 3 ? info.name : "", static_cast<unsigned long>(steps),
+      static_cast<unsigned long>(fault_steps), static_cast<unsigned long>(visual_steps));
+  return finish();
+}
+
+}  // namespace maif::golden

@@ -1,0 +1,23 @@
+#pragma once
+// Replays a golden file (golden_format.hpp) through the C interface and compares every output word
+// bit for bit. Streams the file; all memory is the caller's arena (the controller block and, for
+// MAIF, three image buffers), so it runs the same on a host and on a microcontroller under QEMU.
+#include <cstddef>
+#include <cstdint>
+
+#include "maif/maif.h"
+
+namespace maif::golden {
+
+struct CheckResult {
+  bool ok = false;
+  std::uint32_t steps = 0;     // steps compared (all of them when ok)
+  char message[256] = {};      // one line: what failed, or a summary when ok
+};
+
+// `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
+// for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).
+CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena,
+                       std::size_t arena_size);
+
+}  // namespace maif::golden

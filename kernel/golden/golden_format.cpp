@@ -1,0 +1,51 @@
+#include "golden_format.hpp"
+
+#include <cstring>
+
+namespace maif::golden {
+
+std::uint32_t float_bits(float f) {
+  std::uint32_t w;
+  std::memcpy(&w, &f, sizeof w);
+  return w;
+}
+
+float bits_float(std::uint32_t w) {
+  float f;
+  std::memcpy(&f, &w, sizeof f);
+  return f;
+}
+
+bool WordReader::read(std::uint32_t& w) {
+  unsigned char b[4];
+  if (failed_ || std::fread(b, 1, 4, file_) != 4) {
+    failed_ = true;
+    return false;
+  }
+  crc_ = crc32_update(crc_, b, 4);
+  w = std::uint32_t(b[0]) | std::uint32_t(b[1]) << 8 | std::uint32_t(b[2]) << 16 | std::uint32_t(b[3]) << 24;
+  ++words_;
+  return true;
+}
+
+bool WordReader::read_float(float& f) {
+  std::uint32_t w = 0;
+  if (!read(w)) return false;
+  f = bits_float(w);
+  return true;
+}
+
+bool WordReader::read_floats(float* out, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!read_float(out[i])) return false;
+  return true;
+}
+
+void WordWriter::write(std::uint32_t w) {
+  const unsigned char b[4] = {static_cast<unsigned char>(w), static_cast<unsigned char>(w >> 8),
+                              static_cast<unsigned char>(w >> 16), static_cast<unsigned char>(w >> 24)};
+  crc_ = crc32_update(crc_, b, 4);
+  if (std::fwrite(b, 1, 4, file_) != 4) failed_ = true;
+}
+
+}  // namespace maif::golden

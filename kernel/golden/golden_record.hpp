@@ -1,0 +1,34 @@
+#pragma once
+// Records a golden file (golden_format.hpp): runs a controller through the C interface in closed loop
+// with a seeded stand-in plant (seven decoupled joints: inertia, viscous damping, a constant load in
+// place of gravity, seeded sensor noise) and writes every step's inputs and the kernel's outputs.
+// The stream also carries deliberate bad samples (a NaN angle, an Inf goal, an overflowing velocity,
+// for MAIF a NaN pixel), so that the fault path is part of every trace. MAIF frames are synthetic:
+// a bright blob whose place in the image follows joints 1 and 2, a new frame every `frame_period`
+// steps. Same options -> same file bytes. Host only (it allocates and uses libm for the frames; the
+// stored bits are all a check reads).
+#include <cstdint>
+#include <string>
+
+#include "golden_format.hpp"
+#include "maif/maif.h"
+
+namespace maif::golden {
+
+struct RecordOptions {
+  Controller controller = Controller::paif;
+  const maif_model* model = nullptr;  // MAIF only
+  std::uint32_t steps = 1000;
+  std::uint32_t frame_period = 20;    // MAIF: steps between camera frames
+  std::uint32_t warm_up = 20;         // MAIF: warm-up iterations at reset
+  std::uint64_t seed = 1;
+};
+
+// The options data/golden/ was recorded with, by file stem: paif, bpc, maif_fixture32, maif_mvae128.
+bool standard_options(const std::string& name, RecordOptions& out);
+
+// Writes `path` atomically (a temporary name, renamed when complete). Empty string on success, else
+// a one-line reason.
+std::string record_file(const std::string& path, const RecordOptions& options);
+
+}  // namespace maif::golden

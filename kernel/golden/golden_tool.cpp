@@ -1,0 +1,69 @@
+#include "golden_tool.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "golden_check.hpp"
+#include "golden_record.hpp"
+
+namespace maif::golden {
+
+namespace {
+int usage(const char* program) {
+  std::fprintf(stderr,
+               "usage: %s record paif|bpc|maif_fixture32|maif_mvae128 --out FILE\n"
+               "       %s check FILE...\n",
+               program, program);
+  return 2;
+}
+}  // namespace
+
+int golden_main(int argc, const char* const* argv, const maif_model* const* models, std::size_t model_count,
+                const char* program) {
+  if (argc < 2) return usage(program);
+  const std::string verb = argv[1];
+  if (verb == "check") {
+    if (argc < 3) return usage(program);
+    std::vector<unsigned char> arena(64u << 20);
+    int status = 0;
+    for (int i = 2; i < argc; ++i) {
+      const CheckResult r = check_file(argv[i], models, model_count, arena.data(), arena.size());
+      std::fprintf(r.ok ? stdout : stderr, "%s: %s %s\n", program, r.ok ? "pass" : "FAIL", r.message);
+      if (!r.ok) status = 1;
+    }
+    return status;
+  }
+  if (verb == "record") {
+    if (argc != 5 || std::strcmp(argv[3], "--out") != 0) return usage(program);
+    const std::string name = argv[2];
+    RecordOptions o;
+    if (!standard_options(name, o)) {
+      std::fprintf(stderr, "%s: error: no golden trace named '%s'\n", program, name.c_str());
+      return 2;
+    }
+    if (o.controller == Controller::maif) {
+      const std::string arch = name.substr(std::strlen("maif_"));
+      for (std::size_t i = 0; i < model_count && !o.model; ++i) {
+        maif_model_info info{};
+        maif_maif_model_info_get(models[i], &info);
+        if (arch == info.name) o.model = models[i];
+      }
+      if (!o.model) {
+        std::fprintf(stderr, "%s: error: model '%s' is not linked into this build\n", program, arch.c_str());
+        return 1;
+      }
+    }
+    const std::string error = record_file(argv[4], o);
+    if (!error.empty()) {
+      std::fprintf(stderr, "%s: error: %s\n", program, error.c_str());
+      return 1;
+    }
+    std::printf("%s: recorded %s (%u steps) to %s\n", program, name.c_str(), o.steps, argv[4]);
+    return 0;
+  }
+  return usage(program);
+}
+
+}  // namespace maif::golden
