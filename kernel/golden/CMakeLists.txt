@@ -20,3 +20,17 @@ if(TARGET maif_c_mvae128)
   target_link_libraries(maif-golden PRIVATE maif_c_mvae128)
   target_compile_definitions(maif-golden PRIVATE MAIF_GOLDEN_HAS_MVAE128)
 endif()
+
+# Re-records every trace data/golden/ holds, with the models this build links (after a deliberate
+# change of the kernel's arithmetic, or a retrained shipped model): one command,
+#   cmake --build build --target maif_golden_record
+set(golden_dir ${PROJECT_SOURCE_DIR}/data/golden)
+set(record_commands
+  COMMAND maif-golden record paif --out ${golden_dir}/paif.golden
+  COMMAND maif-golden record bpc --out ${golden_dir}/bpc.golden
+  COMMAND maif-golden record maif_fixture32 --out ${golden_dir}/maif_fixture32.golden)
+if(TARGET maif_c_mvae128)
+  list(APPEND record_commands COMMAND maif-golden record maif_mvae128 --out ${golden_dir}/maif_mvae128.golden)
+endif()
+add_custom_target(maif_golden_record ${record_commands} DEPENDS maif-golden VERBATIM
+  COMMENT "re-recording data/golden/*.golden")

@@ -1,0 +1,204 @@
+// The C interface's contract (maif/maif.h): memory queries and init over caller memory, every error
+// code on its misuse, the fault word, no allocation in a step, and the same output bits as the C++
+// kernel it wraps.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "allocation_counter.hpp"
+#include "maif/kernel/bpc.hpp"
+#include "maif/kernel/paif.hpp"
+#include "maif/maif.h"
+#include "maif/model/fixture32.h"
+
+namespace {
+
+// A block of `size` bytes at an address that is `align` aligned, or deliberately misaligned by `skew`.
+struct Block {
+  std::vector<unsigned char> raw;
+  void* p = nullptr;
+  Block(std::size_t size, std::size_t align, std::size_t skew = 0) : raw(size + 2 * align + skew) {
+    auto a = reinterpret_cast<std::uintptr_t>(raw.data());
+    a = (a + align - 1) / align * align + skew;
+    p = reinterpret_cast<void*>(a);
+  }
+};
+
+maif_sensors rest_sensors() {
+  maif_sensors s{};
+  const float q[7] = {0.1f, -0.3f, 0.0f, -2.0f, 0.0f, 1.9f, 0.8f};
+  std::memcpy(s.q, q, sizeof q);
+  return s;
+}
+
+constexpr float goal[7] = {0.5f, -0.1f, 0.2f, -1.6f, 0.3f, 1.5f, 0.6f};
+
+}  // namespace
+
+TEST_CASE("C ABI: size and alignment queries, and init refuses misuse with the matching error code") {
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_paif_params p;
+  maif_paif_default_params(&p);
+  CHECK(maif_paif_size() > 0);
+  CHECK(maif_paif_align() > 0);
+  CHECK(maif_limits_check(&limits) == nullptr);
+  CHECK(maif_paif_params_check(&p) == nullptr);
+
+  maif_paif* h = nullptr;
+  Block ok(maif_paif_size(), maif_paif_align());
+  CHECK(maif_paif_init(nullptr, maif_paif_size(), &p, &limits, &h) == MAIF_E_NULL);
+  CHECK(maif_paif_init(ok.p, maif_paif_size(), nullptr, &limits, &h) == MAIF_E_NULL);
+  CHECK(maif_paif_init(ok.p, maif_paif_size() - 1, &p, &limits, &h) == MAIF_E_SIZE);
+  if (maif_paif_align() > 1) {
+    Block skewed(maif_paif_size(), maif_paif_align(), 1);
+    CHECK(maif_paif_init(skewed.p, maif_paif_size(), &p, &limits, &h) == MAIF_E_ALIGNMENT);
+  }
+  maif_paif_params bad = p;
+  bad.var_q[3] = 0.0f;
+  CHECK(maif_paif_params_check(&bad) != nullptr);
+  CHECK(maif_paif_init(ok.p, maif_paif_size(), &bad, &limits, &h) == MAIF_E_PARAMETERS);
+  maif_limits bad_limits = limits;
+  bad_limits.tau_max[0] = std::numeric_limits<float>::quiet_NaN();
+  CHECK(maif_limits_check(&bad_limits) != nullptr);
+  CHECK(maif_paif_init(ok.p, maif_paif_size(), &p, &bad_limits, &h) == MAIF_E_LIMITS);
+  CHECK(h == nullptr);  // nothing handed out on a refusal
+
+  REQUIRE(maif_paif_init(ok.p, maif_paif_size(), &p, &limits, &h) == MAIF_OK);
+  CHECK(static_cast<void*>(h) == ok.p);
+  maif_output out{};
+  const maif_sensors s = rest_sensors();
+  CHECK(maif_paif_step(h, &s, goal, &out) == MAIF_E_NOT_RESET);
+  maif_sensors nan = s;
+  nan.qdot[2] = std::numeric_limits<float>::quiet_NaN();
+  CHECK(maif_paif_reset(h, &nan) == MAIF_E_NON_FINITE);
+  CHECK(maif_paif_step(h, &s, goal, &out) == MAIF_E_NOT_RESET);
+  CHECK(maif_paif_reset(h, &s) == MAIF_OK);
+  CHECK(maif_paif_step(h, &s, goal, &out) == MAIF_OK);
+  CHECK(maif_paif_step(h, &s, goal, nullptr) == MAIF_E_NULL);
+
+  // A handle of another kind, or memory that was never initialised, is refused.
+  CHECK(maif_bpc_step(reinterpret_cast<maif_bpc*>(h), &s, goal, &out) == MAIF_E_NOT_INITIALISED);
+  Block zeros(maif_bpc_size(), maif_bpc_align());
+  CHECK(maif_bpc_reset(static_cast<maif_bpc*>(zeros.p), &s) == MAIF_E_NOT_INITIALISED);
+  CHECK(maif_maif_step(reinterpret_cast<maif_maif*>(h), &s, nullptr, goal, nullptr, 0, nullptr) == MAIF_E_NULL);
+  maif_maif_output mo{};
+  CHECK(maif_maif_step(reinterpret_cast<maif_maif*>(h), &s, nullptr, goal, nullptr, 0, &mo) == MAIF_E_NOT_INITIALISED);
+
+  for (int e = MAIF_OK; e <= MAIF_E_NON_FINITE; ++e) CHECK(std::strlen(maif_error_string(static_cast<maif_error>(e))) > 0);
+}
+
+TEST_CASE("C ABI: PAIF and BPC give the C++ kernel's bits, flag faults and limits, and do not allocate") {
+  namespace k = maif::kernel;
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_paif_params pp;
+  maif_paif_default_params(&pp);
+  maif_bpc_params bp;
+  maif_bpc_default_params(&bp);
+  Block pb(maif_paif_size(), maif_paif_align()), bb(maif_bpc_size(), maif_bpc_align());
+  maif_paif* paif = nullptr;
+  maif_bpc* bpc = nullptr;
+  REQUIRE(maif_paif_init(pb.p, maif_paif_size(), &pp, &limits, &paif) == MAIF_OK);
+  REQUIRE(maif_bpc_init(bb.p, maif_bpc_size(), &bp, &limits, &bpc) == MAIF_OK);
+
+  const k::Paif<float, 7> cpp_paif(k::PaifParameters<float, 7>{}, k::panda_joint_limits<float>());
+  const k::Bpc<float, 7> cpp_bpc(k::libfranka_joint_impedance<float>(), k::panda_joint_limits<float>());
+  k::PaifState<float, 7> ps;
+  k::BpcState<float, 7> bs;
+  maif_sensors s = rest_sensors();
+  k::JointSensors<float, 7> ks;
+  std::memcpy(ks.q.data(), s.q, sizeof s.q);
+  std::memcpy(ks.qdot.data(), s.qdot, sizeof s.qdot);
+  REQUIRE(maif_paif_reset(paif, &s) == MAIF_OK);
+  REQUIRE(maif_bpc_reset(bpc, &s) == MAIF_OK);
+  cpp_paif.reset(ps, ks);
+  cpp_bpc.reset(bs, ks);
+  k::JointVector<float, 7> g{};
+  std::memcpy(g.data(), goal, sizeof goal);
+
+  maif::test::AllocationCounter allocations;
+  int mismatches = 0, limited = 0;
+  for (int step = 0; step < 200; ++step) {
+    s.q[0] += 1e-4f;
+    ks.q[0] = s.q[0];
+    maif_output a{}, b{};
+    REQUIRE(maif_paif_step(paif, &s, goal, &a) == MAIF_OK);
+    REQUIRE(maif_bpc_step(bpc, &s, goal, &b) == MAIF_OK);
+    const auto ca = cpp_paif.step(ps, ks, g);
+    const auto cb = cpp_bpc.step(bs, ks, g);
+    mismatches += std::memcmp(a.torque, ca.torque.data(), sizeof a.torque) != 0;
+    mismatches += std::memcmp(b.torque, cb.torque.data(), sizeof b.torque) != 0;
+    mismatches += std::memcmp(&a.free_energy, &ca.free_energy, sizeof(float)) != 0;
+    limited += (b.fault & MAIF_LIMIT_RATE) != 0;
+    CHECK((a.fault & MAIF_FAULT_MASK) == 0);
+  }
+  CHECK(allocations.count() == 0);
+  CHECK(mismatches == 0);
+  CHECK(limited > 0);  // BPC's 0.4 rad goal step starts rate-limited
+
+  // A NaN sensor holds the last torque and sets the fault bit; the next good sample continues.
+  maif_output last{}, held{};
+  REQUIRE(maif_bpc_step(bpc, &s, goal, &last) == MAIF_OK);
+  maif_sensors bad = s;
+  bad.q[5] = std::numeric_limits<float>::quiet_NaN();
+  REQUIRE(maif_bpc_step(bpc, &bad, goal, &held) == MAIF_OK);
+  CHECK(held.fault == MAIF_FAULT_NON_FINITE_INPUT);
+  CHECK(std::memcmp(held.torque, last.torque, sizeof held.torque) == 0);
+  maif_sensors huge = s;
+  huge.qdot[1] = 1e30f;
+  REQUIRE(maif_paif_step(paif, &huge, goal, &held) == MAIF_OK);
+  CHECK((held.fault & MAIF_FAULT_NON_FINITE_COMMAND) != 0);
+}
+
+TEST_CASE("C ABI: MAIF over the fixture model: descriptor, reset through the encoders, steps, faults") {
+  const maif_model* model = &maif_model_fixture32;
+  maif_model_info info{};
+  maif_maif_model_info_get(model, &info);
+  CHECK(std::strcmp(info.name, "fixture32") == 0);
+  CHECK(std::strlen(info.weights_sha256) == 64);
+  CHECK(info.image_height == 32);
+  CHECK(info.latent_size == 64);
+  CHECK(maif_maif_size(nullptr) == 0);
+
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_maif_params p;
+  maif_maif_default_params(model, &p);
+  CHECK(maif_maif_params_check(model, &p) == nullptr);
+  maif_maif_params bad = p;
+  bad.visual_period = 0;
+  CHECK(maif_maif_params_check(model, &bad) != nullptr);
+
+  Block block(maif_maif_size(model), maif_maif_align(model));
+  maif_maif* h = nullptr;
+  CHECK(maif_maif_init(model, block.p, maif_maif_size(model), &bad, &limits, &h) == MAIF_E_PARAMETERS);
+  CHECK(maif_maif_init(nullptr, block.p, maif_maif_size(model), &p, &limits, &h) == MAIF_E_NULL);
+  REQUIRE(maif_maif_init(model, block.p, maif_maif_size(model), &p, &limits, &h) == MAIF_OK);
+
+  std::vector<float> image(32 * 32);
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const maif_sensors s = rest_sensors();
+  maif_maif_output out{};
+  CHECK(maif_maif_step(h, &s, image.data(), goal, nullptr, 1, &out) == MAIF_E_NOT_RESET);
+  std::vector<float> nan_image = image;
+  nan_image[100] = std::numeric_limits<float>::quiet_NaN();
+  CHECK(maif_maif_reset(h, &s, nan_image.data(), 5) == MAIF_E_NON_FINITE);
+  REQUIRE(maif_maif_reset(h, &s, image.data(), 5) == MAIF_OK);
+
+  maif::test::AllocationCounter allocations;
+  REQUIRE(maif_maif_step(h, &s, image.data(), goal, nullptr, 1, &out) == MAIF_OK);
+  CHECK(out.visual_updated == 1);
+  CHECK(out.image_error > 0.0f);
+  CHECK((out.fault & MAIF_FAULT_MASK) == 0);
+  REQUIRE(maif_maif_step(h, &s, nan_image.data(), goal, nullptr, 1, &out) == MAIF_OK);
+  CHECK(out.fault == MAIF_FAULT_NON_FINITE_INPUT);
+  REQUIRE(maif_maif_step(h, &s, nullptr, goal, nullptr, 0, &out) == MAIF_OK);
+  CHECK(out.visual_updated == 0);
+  CHECK(allocations.count() == 0);
+}

@@ -1,0 +1,142 @@
+// The golden-trace reader never passes a damaged or foreign file: truncated anywhere, another format
+// version, another model's hash, a flipped bit in an input, an output or the CRC, trailing bytes, an
+// empty or a missing file each give a one-line reason (and `maif-golden check` exits 1). Recording
+// is reproducible byte for byte.
+#include <doctest/doctest.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+#include "golden_check.hpp"
+#include "golden_record.hpp"
+#include "maif/model/fixture32.h"
+
+namespace {
+
+const std::string golden_dir = std::string(MAIF_SOURCE_DIR) + "/data/golden";
+
+std::vector<unsigned char> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string write_bytes(const std::string& name, const std::vector<unsigned char>& bytes) {
+  const std::string path = (std::filesystem::temp_directory_path() / ("maif_golden_test_" + name)).string();
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
+                                               static_cast<std::streamsize>(bytes.size()));
+  return path;
+}
+
+maif::golden::CheckResult check(const std::string& path) {
+  static std::vector<unsigned char> arena(16u << 20);
+  const maif_model* models[] = {&maif_model_fixture32};
+  return maif::golden::check_file(path.c_str(), models, 1, arena.data(), arena.size());
+}
+
+// Refused, with one line that contains `reason`.
+void require_refused(const std::string& path, const char* reason) {
+  const maif::golden::CheckResult r = check(path);
+  CHECK_FALSE(r.ok);
+  CHECK(std::strchr(r.message, '\n') == nullptr);
+  CHECK(std::strlen(r.message) > 0);
+  INFO(r.message);
+  CHECK(std::strstr(r.message, reason) != nullptr);
+}
+
+void put_word(std::vector<unsigned char>& b, std::size_t word, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) b[4 * word + i] = static_cast<unsigned char>(v >> (8 * i));
+}
+
+}  // namespace
+
+TEST_CASE("golden: the committed PAIF, BPC and fixture32 MAIF traces replay bit for bit") {
+  for (const char* name : {"paif", "bpc", "maif_fixture32"}) {
+    const maif::golden::CheckResult r = check(golden_dir + "/" + name + ".golden");
+    INFO(r.message);
+    CHECK(r.ok);
+    CHECK(r.steps > 0);
+  }
+}
+
+TEST_CASE("golden: truncated, foreign, corrupt and missing files are refused with one line") {
+  const std::vector<unsigned char> good = read_bytes(golden_dir + "/maif_fixture32.golden");
+  REQUIRE(good.size() > 1000);
+  REQUIRE(check(write_bytes("good", good)).ok);
+
+  // Truncated: inside the magic, the header, the parameters, the first frame, a step, before the CRC.
+  for (std::size_t keep : {std::size_t(0), std::size_t(3), std::size_t(40), std::size_t(150), std::size_t(2000),
+                           good.size() / 2, good.size() - 5, good.size() - 1}) {
+    CAPTURE(keep);
+    std::vector<unsigned char> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(keep));
+    require_refused(write_bytes("cut", cut), keep < 8 ? "truncated" : "truncated");
+  }
+  std::vector<unsigned char> other_version = good;
+  put_word(other_version, 2, 2);
+  require_refused(write_bytes("version", other_version), "format version 2");
+
+  std::vector<unsigned char> other_model = good;
+  other_model[4 * 4 + 7] ^= 0x01;  // one hex digit of the model hash
+  require_refused(write_bytes("model", other_model), "model sha256");
+
+  std::vector<unsigned char> not_golden = good;
+  not_golden[0] = 'X';
+  require_refused(write_bytes("magic", not_golden), "no MAIFGOLD magic");
+
+  // A flipped bit in the last step's recorded torque: the replay disagrees there.
+  std::vector<unsigned char> output_bit = good;
+  const std::size_t last_step_outputs_words = 7 + 1 + 1 + 7 + 7 + 1 + 1 + 1;
+  output_bit[good.size() - 8 - 4 * last_step_outputs_words] ^= 0x01;
+  require_refused(write_bytes("output", output_bit), "step 399: torque[0]");
+
+  // A flipped bit in an input (the first sensor value of the first step): caught by the outputs or
+  // the CRC, never a pass.
+  std::vector<unsigned char> input_bit = good;
+  input_bit[good.size() / 2] ^= 0x40;
+  CHECK_FALSE(check(write_bytes("input", input_bit)).ok);
+
+  std::vector<unsigned char> crc = good;
+  crc.back() ^= 0x80;
+  require_refused(write_bytes("crc", crc), "CRC-32 mismatch");
+
+  std::vector<unsigned char> trailing = good;
+  trailing.push_back(0);
+  require_refused(write_bytes("trailing", trailing), "bytes after the trailer");
+
+  require_refused(write_bytes("empty", {}), "truncated");
+  require_refused("/nonexistent/maif.golden", "cannot open");
+}
+
+TEST_CASE("golden: maif-golden check exits 1 on a bad file and 0 on good ones") {
+  const std::vector<unsigned char> good = read_bytes(golden_dir + "/paif.golden");
+  std::vector<unsigned char> cut(good.begin(), good.begin() + 1000);
+  const std::string bad = write_bytes("cli_cut", cut);
+  auto status = [](const std::string& args) {
+    const int s = std::system((std::string(MAIF_GOLDEN_EXE) + " " + args + " 2>/dev/null >/dev/null").c_str());
+    return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  };
+  CHECK(status("check " + golden_dir + "/paif.golden " + golden_dir + "/bpc.golden") == 0);
+  CHECK(status("check " + bad) == 1);
+  CHECK(status("check " + golden_dir + "/paif.golden " + bad) == 1);
+  CHECK(status("record nosuch --out /tmp/x") == 2);
+  CHECK(status("frobnicate") == 2);
+}
+
+TEST_CASE("golden: recording is reproducible byte for byte and a recorded file checks") {
+  maif::golden::RecordOptions o;
+  REQUIRE(maif::golden::standard_options("maif_fixture32", o));
+  o.model = &maif_model_fixture32;
+  o.steps = 60;
+  const std::string a = write_bytes("rec_a", {}), b = write_bytes("rec_b", {});
+  REQUIRE(maif::golden::record_file(a, o).empty());
+  REQUIRE(maif::golden::record_file(b, o).empty());
+  CHECK(read_bytes(a) == read_bytes(b));
+  CHECK(check(a).ok);
+  CHECK_FALSE(std::filesystem::exists(a + ".partial"));
+}
