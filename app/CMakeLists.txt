@@ -45,5 +45,10 @@ add_executable(maif
   render_command.cpp
   sim_command.cpp
   train_command.cpp
-  mvae_eval_command.cpp)
-target_link_libraries(maif PRIVATE maif_warnings maif_app CLI11::CLI11)
+  mvae_eval_command.cpp
+  golden_command.cpp)
+target_link_libraries(maif PRIVATE maif_warnings maif_app CLI11::CLI11 maif_golden_tool maif_c_fixture32)
+if(TARGET maif_c_mvae128)
+  target_link_libraries(maif PRIVATE maif_c_mvae128)
+  target_compile_definitions(maif PRIVATE MAIF_APP_HAS_MVAE128)
+endif()

@@ -35,3 +35,12 @@ if(MAIF_BUILD_NETS)
   add_subdirectory(c_abi)
   add_subdirectory(golden)
 endif()
+
+# The installed package from an outside project (tests/consumer): cmake --install of this build,
+# then find_package(maif) + maif_generate_model() + maif_add_c_model() against the install tree.
+if(MAIF_BUILD_NETS)
+  add_test(NAME consumer_package
+    COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DWEIGHTS=${MAIF_DATA_DIR}/golden/fixture32.safetensors
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+endif()

@@ -133,7 +133,13 @@ maif_error step(maif_maif* handle, const maif_sensors* sensors, const float* ima
 #define MAIF_C_CONCAT2(a, b) a##b
 #define MAIF_C_CONCAT(a, b) MAIF_C_CONCAT2(a, b)
 
+// The descriptor's name: maif_model_<ident>, or MAIF_C_SYMBOL where a second build of the same model
+// (e.g. tests/golden's -march=native one) must sit next to it in one binary.
+#ifndef MAIF_C_SYMBOL
+#define MAIF_C_SYMBOL MAIF_C_CONCAT(maif_model_, MAIF_C_MODEL)
+#endif
+
 // Constant-initialised (every member a constant expression): read-only data, no constructor.
-extern "C" const maif_model MAIF_C_CONCAT(maif_model_, MAIF_C_MODEL) = {
+extern "C" const maif_model MAIF_C_SYMBOL = {
     MAIF_ABI_VERSION, info, default_params, tuned_params, params_check, sizeof(MaifBlock), alignof(MaifBlock),
     init, reset, step};

@@ -42,11 +42,25 @@ struct Expected {
   std::uint32_t visual_updated;
 };
 
+// The comparison of one run: bit for bit (tolerance 0) or within a relative tolerance.
+struct Compare {
+  float tolerance = 0.0f;
+  float worst = 0.0f;
+  bool equal(float want, float got) {
+    if (float_bits(want) == float_bits(got)) return true;
+    if (tolerance <= 0.0f || want != want || got != got) return false;
+    const float scale = want < 0 ? (-want > 1 ? -want : 1) : (want > 1 ? want : 1);
+    const float d = (want > got ? want - got : got - want) / scale;
+    if (d > worst) worst = d;
+    return d <= tolerance;
+  }
+};
+
 // The first output word that differs, as "name[i]" with both bit patterns; false when all agree.
-bool differs(const float* want, const float* got, std::size_t n, const char* name, char* what, std::size_t size) {
+bool differs(Compare& compare, const float* want, const float* got, std::size_t n, const char* name, char* what, std::size_t size) {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t a = float_bits(want[i]), b = float_bits(got[i]);
-    if (a != b) {
+    if (!compare.equal(want[i], got[i])) {
       std::snprintf(what, size, "%s[%u] recorded 0x%08lx, replayed 0x%08lx (%.9g vs %.9g)", name,
                     static_cast<unsigned>(i), static_cast<unsigned long>(a), static_cast<unsigned long>(b),
                     static_cast<double>(want[i]), static_cast<double>(got[i]));
@@ -70,8 +84,9 @@ const char* kind_name(std::uint32_t c) {
 }  // namespace
 
 CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena_memory,
-                       std::size_t arena_size) {
+                       std::size_t arena_size, float tolerance) {
   CheckResult r;
+  Compare compare{tolerance, 0.0f};
   std::FILE* f = std::fopen(path, "rb");
   if (!f) {
     say(r, path, "cannot open the golden file");
@@ -254,13 +269,14 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       return finish();
     }
     const bool bad =
-        differs(want.torque, got.torque, MAIF_JOINTS, "torque", what, sizeof what) ||
-        differs_word(want.fault, got.fault, "fault", what, sizeof what) ||
-        differs(&want.free_energy, &got.free_energy, 1, "free_energy", what, sizeof what) ||
-        (kind == 3 && (differs(want.mu, got.mu, MAIF_JOINTS, "mu", what, sizeof what) ||
-                       differs(want.mu_prime, got.mu_prime, MAIF_JOINTS, "mu_prime", what, sizeof what) ||
-                       differs(&want.image_error, &got.image_error, 1, "image_error", what, sizeof what) ||
-                       differs(&want.goal_image_error, &got.goal_image_error, 1, "goal_image_error", what,
+        differs(compare, want.torque, got.torque, MAIF_JOINTS, "torque", what, sizeof what) ||
+        differs_word(tolerance > 0 ? want.fault & MAIF_FAULT_MASK : want.fault,
+                     tolerance > 0 ? got.fault & MAIF_FAULT_MASK : got.fault, "fault", what, sizeof what) ||
+        differs(compare, &want.free_energy, &got.free_energy, 1, "free_energy", what, sizeof what) ||
+        (kind == 3 && (differs(compare, want.mu, got.mu, MAIF_JOINTS, "mu", what, sizeof what) ||
+                       differs(compare, want.mu_prime, got.mu_prime, MAIF_JOINTS, "mu_prime", what, sizeof what) ||
+                       differs(compare, &want.image_error, &got.image_error, 1, "image_error", what, sizeof what) ||
+                       differs(compare, &want.goal_image_error, &got.goal_image_error, 1, "goal_image_error", what,
                                sizeof what) ||
                        differs_word(want.visual_updated, got.visual_updated, "visual_updated", what, sizeof what)));
     fault_steps += (want.fault & MAIF_FAULT_MASK) != 0;
@@ -292,6 +308,13 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   }
   r.ok = true;
   r.steps = steps;
+  r.worst = compare.worst;
+  if (tolerance > 0) {
+    say(r, path, "%s%s%s, %lu steps within %.3g (largest relative difference %.3g)", kind_name(kind),
+        kind == 3 ? " " : "", kind == 3 ? info.name : "", static_cast<unsigned long>(steps),
+        static_cast<double>(tolerance), static_cast<double>(compare.worst));
+    return finish();
+  }
   say(r, path, "%s%s%s, %lu steps bit-exact (%lu fault steps, %lu visual steps)", kind_name(kind),
       kind == 3 ? " " : "", kind == 3 ? info.name : "", static_cast<unsigned long>(steps),
       static_cast<unsigned long>(fault_steps), static_cast<unsigned long>(visual_steps));

@@ -12,12 +12,17 @@ namespace maif::golden {
 struct CheckResult {
   bool ok = false;
   std::uint32_t steps = 0;     // steps compared (all of them when ok)
+  float worst = 0.0f;          // with a tolerance: the largest difference / max(1, |recorded|) seen
   char message[256] = {};      // one line: what failed, or a summary when ok
 };
 
 // `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
 // for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).
+// tolerance 0 (the golden check): every output word bit for bit. tolerance > 0 (only for comparing
+// another build of the kernel, e.g. the host's -march=native fast path, with the pinned recording):
+// each float within tolerance * max(1, |recorded|), the fault bits (MAIF_FAULT_MASK) and
+// visual_updated equal; the limit bits are not compared (a limit may act one rounding earlier).
 CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena,
-                       std::size_t arena_size);
+                       std::size_t arena_size, float tolerance = 0.0f);
 
 }  // namespace maif::golden

@@ -12,3 +12,24 @@ add_test(NAME golden_check COMMAND maif-golden check ${golden}/paif.golden ${gol
 if(TARGET maif_c_mvae128)
   add_test(NAME golden_check_mvae128 COMMAND maif-golden check ${golden}/maif_mvae128.golden)
 endif()
+
+# The same C interface built as the host's real-time path (maif_kernel_fast), next to the pinned one.
+function(maif_native_c_model model name)
+  add_library(maif_c_${name}_native STATIC ${MAIF_C_ABI_SOURCE_DIR}/maif_c_model.cpp)
+  target_include_directories(maif_c_${name}_native PRIVATE ${MAIF_C_ABI_SOURCE_DIR})
+  target_compile_definitions(maif_c_${name}_native PRIVATE MAIF_C_MODEL=${name}
+    MAIF_C_MODEL_HEADER="maif/model/${name}.hpp" MAIF_C_SYMBOL=maif_model_${name}_native)
+  target_compile_options(maif_c_${name}_native PRIVATE -fno-exceptions -fno-rtti)
+  target_link_libraries(maif_c_${name}_native PUBLIC maif_c ${model} PRIVATE maif_kernel_fast)
+endfunction()
+maif_native_c_model(maif_model_fixture32 fixture32)
+set(native_libs maif_c_fixture32_native)
+if(TARGET maif_c_mvae128)
+  maif_native_c_model(maif_model_mvae128 mvae128)
+  list(APPEND native_libs maif_c_mvae128_native)
+endif()
+maif_add_doctest(NAME golden_native_fast_path_tests SOURCES test_native_fast_path.cpp
+  LIBS maif_golden_check ${native_libs})
+if(TARGET maif_c_mvae128)
+  target_compile_definitions(golden_native_fast_path_tests PRIVATE MAIF_GOLDEN_HAS_MVAE128)
+endif()

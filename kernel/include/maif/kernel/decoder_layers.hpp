@@ -82,10 +82,14 @@ inline T activation_vjp(T y, T dy) {
   }
 }
 
-// The element count of a C array (std::size without <iterator>, which pulls in iostream and locale
+// The element count of a C array or std::array (std::size without <iterator>, which pulls in iostream and locale
 // headers that an embedded toolchain need not ship).
 template <class E, std::size_t Count>
 constexpr std::size_t layer_extent(const E (&)[Count]) {
+  return Count;
+}
+template <class E, std::size_t Count>
+constexpr std::size_t layer_extent(const std::array<E, Count>&) {
   return Count;
 }
 
