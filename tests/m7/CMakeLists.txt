@@ -20,5 +20,5 @@ if(MAIF_QEMU_ARM)
 endif()
 
 add_test(NAME m7_kernel_symbols
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} "-DLIBS=$<TARGET_FILE:maif_c>;$<TARGET_FILE:maif_c_fixture32>"
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DLIBS=$<TARGET_FILE:maif_c>;$<TARGET_FILE:maif_c_fixture32>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
