@@ -84,8 +84,9 @@ const char* kind_name(std::uint32_t c) {
 }  // namespace
 
 CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena_memory,
-                       std::size_t arena_size, float tolerance) {
+                       std::size_t arena_size, float tolerance, StepTimer* timer) {
   CheckResult r;
+  if (timer) timer->count = 0;
   Compare compare{tolerance, 0.0f};
   std::FILE* f = std::fopen(path, "rb");
   if (!f) {
@@ -245,6 +246,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       return truncated();
 
     Expected got{};
+    const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
     if (kind == 1 || kind == 2) {
       maif_output o{};
       e = kind == 1 ? maif_paif_step(paif, &s, goal, &o) : maif_bpc_step(bpc, &s, goal, &o);
@@ -264,6 +266,8 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       got.goal_image_error = o.goal_image_error;
       got.visual_updated = static_cast<std::uint32_t>(o.visual_updated);
     }
+    if (timer && timer->now && timer->count < timer->capacity)
+      timer->durations[timer->count++] = timer->now() - t0;
     if (e != MAIF_OK) {
       say(r, path, "step %lu: %s", static_cast<unsigned long>(k), maif_error_string(e));
       return finish();

@@ -18,11 +18,20 @@ struct CheckResult {
 
 // `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
 // for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).
+// Optional timing of each replayed step (the controller's step call only): now() is any monotonic
+// counter (wrapping at 2^32 is fine); up to `capacity` per-step differences land in `durations`.
+struct StepTimer {
+  std::uint32_t (*now)() = nullptr;
+  std::uint32_t* durations = nullptr;
+  std::size_t capacity = 0;
+  std::size_t count = 0;  // written by check_file
+};
+
 // tolerance 0 (the golden check): every output word bit for bit. tolerance > 0 (only for comparing
 // another build of the kernel, e.g. the host's -march=native fast path, with the pinned recording):
 // each float within tolerance * max(1, |recorded|), the fault bits (MAIF_FAULT_MASK) and
 // visual_updated equal; the limit bits are not compared (a limit may act one rounding earlier).
 CheckResult check_file(const char* path, const maif_model* const* models, std::size_t model_count, void* arena,
-                       std::size_t arena_size, float tolerance = 0.0f);
+                       std::size_t arena_size, float tolerance = 0.0f, StepTimer* timer = nullptr);
 
 }  // namespace maif::golden
