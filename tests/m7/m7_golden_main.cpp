@@ -71,6 +71,9 @@ int main() {
   std::printf("m7-icount: %.3f instructions per SysTick tick (calibrated)\n", per_tick);
 
   const maif_model* models[] = {&maif_model_fixture32};
+  std::printf("m7-icount: controller blocks (RAM): PAIF %u B, BPC %u B, MAIF fixture32 %u B\n",
+              static_cast<unsigned>(maif_paif_size()), static_cast<unsigned>(maif_bpc_size()),
+              static_cast<unsigned>(maif_maif_size(&maif_model_fixture32)));
   struct File {
     const char* path;
     const char* name;
