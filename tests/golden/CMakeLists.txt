@@ -33,3 +33,11 @@ maif_add_doctest(NAME golden_native_fast_path_tests SOURCES test_native_fast_pat
 if(TARGET maif_c_mvae128)
   target_compile_definitions(golden_native_fast_path_tests PRIVATE MAIF_GOLDEN_HAS_MVAE128)
 endif()
+
+# `maif golden` is the same command inside the main tool.
+if(TARGET maif)
+  add_test(NAME maif_golden_subcommand COMMAND maif golden check ${golden}/paif.golden ${golden}/bpc.golden
+                                               ${golden}/maif_fixture32.golden)
+  add_test(NAME maif_golden_subcommand_refuses COMMAND maif golden check ${golden}/fixture32.safetensors)
+  set_tests_properties(maif_golden_subcommand_refuses PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -29,6 +29,9 @@
 //   encoder.hpp         the start-up estimate of z with the model's encoders
 //   maif_parameters.hpp MaifParameters (the paper's defaults) and MaifTuning (the one tuned set)
 //   maif.hpp            Maif: the multimodal VAE active-inference controller (Algorithm 1)
+// and the C interface over all three (maif/maif.h, C99; implemented in kernel/c_abi/, one library per
+// generated model), which places controller, state and workspace in one caller-provided block.
+// build_checks.hpp (included by every header) refuses -ffast-math and -ffinite-math-only.
 // Nothing in kernel/ includes nets/, plant_ode/ or app/.
 #include "maif/kernel/bpc.hpp"
 #include "maif/kernel/control_output.hpp"

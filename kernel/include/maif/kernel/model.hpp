@@ -12,6 +12,8 @@
 //   MaifModel<M>           what Maif<T, M> reads every step: sizes, the joint normalisation q_mean /
 //                          q_std, the sensory variances sigma_q (per joint) and sigma_v (per pixel), and
 //                          the two decoders as std::tuple<layer...>
+//                          (optional: sigma_v_sqrt, the per-pixel square roots maif-codegen bakes in,
+//                          which Maif<float, M> reads instead of computing them)
 //   MaifStartupModel<M>    a MaifModel that also carries its encoders and the image normalisation, for
 //                          the start-up estimate of z (encoder.hpp)
 // The arrays need not be constexpr: a generated model declares them in its header and defines them
