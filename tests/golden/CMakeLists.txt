@@ -38,6 +38,7 @@ endif()
 if(TARGET maif)
   add_test(NAME maif_golden_subcommand COMMAND maif golden check ${golden}/paif.golden ${golden}/bpc.golden
                                                ${golden}/maif_fixture32.golden)
-  add_test(NAME maif_golden_subcommand_refuses COMMAND maif golden check ${golden}/fixture32.safetensors)
-  set_tests_properties(maif_golden_subcommand_refuses PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME maif_golden_subcommand_refuses
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:maif> "-DARGS=golden check ${golden}/fixture32.safetensors"
+            "-DWANT=not a maif golden file" -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_refusal.cmake)
 endif()
