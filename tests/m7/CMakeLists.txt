@@ -22,3 +22,11 @@ endif()
 add_test(NAME m7_kernel_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DLIBS=$<TARGET_FILE:maif_c>;$<TARGET_FILE:maif_c_fixture32>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
+
+# The installed cross package from an outside project: this build installed into a scratch prefix,
+# tests/consumer cross-built against it with the host's maif-codegen (imported by maifConfig.cmake).
+add_test(NAME m7_consumer_package
+  COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
+          -DSOURCE=${PROJECT_SOURCE_DIR}/tests/consumer -DWEIGHTS=${MAIF_DATA_DIR}/golden/fixture32.safetensors
+          -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} -DCODEGEN=${MAIF_CODEGEN_EXECUTABLE}
+          -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer.cmake)
