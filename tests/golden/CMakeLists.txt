@@ -2,7 +2,8 @@
 # `maif-golden check` over each committed trace. The shipped model's trace has its own test: when the
 # model is retrained, re-record it (data/golden/README.md):  cmake --build build --target maif_golden_record
 maif_add_doctest(NAME golden_tests SOURCES test_golden_files.cpp
-  LIBS maif_golden_tool maif_c_fixture32)
+  LIBS maif_golden_tool maif_c_fixture32
+  LABELS sanitize)
 target_compile_definitions(golden_tests PRIVATE MAIF_GOLDEN_EXE="$<TARGET_FILE:maif-golden>")
 add_dependencies(golden_tests maif-golden)
 
