@@ -3,11 +3,16 @@
 // give outputs within a stated relative tolerance, and the same fault decisions, on every step.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "golden_check.hpp"
+#include "maif/model/fixture32.h"
+#ifdef MAIF_GOLDEN_HAS_MVAE128
+#include "maif/model/mvae128.h"
+#endif
 
 extern "C" const maif_model maif_model_fixture32_native;
 #ifdef MAIF_GOLDEN_HAS_MVAE128
@@ -18,24 +23,34 @@ namespace {
 // The stated tolerance: |native - golden| <= 1e-4 * max(1, |golden|) for every float output.
 constexpr float tolerance = 1e-4f;
 
-void check_native(const char* file, const maif_model* model) {
+// Replays `file` with the native build (within the tolerance) and with the pinned one (bit-exact),
+// and prints the mean wall time of a replayed step for each (information, never a criterion: the
+// replay also reads the file).
+void check_native(const char* file, const maif_model* native, const maif_model* pinned) {
   std::vector<unsigned char> arena(16u << 20);
   const std::string path = std::string(MAIF_SOURCE_DIR) + "/data/golden/" + file;
-  const maif_model* models[] = {model};
-  const maif::golden::CheckResult r = maif::golden::check_file(path.c_str(), models, 1, arena.data(), arena.size(),
-                                                               tolerance);
-  std::printf("native fast path: %s\n", r.message);
-  INFO(r.message);
-  CHECK(r.ok);
+  double us[2] = {0, 0};
+  for (int build = 0; build < 2; ++build) {
+    const maif_model* models[] = {build == 0 ? native : pinned};
+    const auto t0 = std::chrono::steady_clock::now();
+    const maif::golden::CheckResult r = maif::golden::check_file(path.c_str(), models, 1, arena.data(),
+                                                                 arena.size(), build == 0 ? tolerance : 0.0f);
+    const auto t1 = std::chrono::steady_clock::now();
+    std::printf("%s: %s\n", build == 0 ? "native fast path" : "pinned golden build", r.message);
+    INFO(r.message);
+    CHECK(r.ok);
+    if (r.steps > 0) us[build] = std::chrono::duration<double, std::micro>(t1 - t0).count() / r.steps;
+  }
+  std::printf("%s: mean replay time per step: native %.1f us, pinned %.1f us\n", file, us[0], us[1]);
 }
 }  // namespace
 
 TEST_CASE("the -march=native fast path agrees with the pinned golden trace (fixture32)") {
-  check_native("maif_fixture32.golden", &maif_model_fixture32_native);
+  check_native("maif_fixture32.golden", &maif_model_fixture32_native, &maif_model_fixture32);
 }
 
 #ifdef MAIF_GOLDEN_HAS_MVAE128
 TEST_CASE("the -march=native fast path agrees with the pinned golden trace (shipped mvae128)") {
-  check_native("maif_mvae128.golden", &maif_model_mvae128_native);
+  check_native("maif_mvae128.golden", &maif_model_mvae128_native, &maif_model_mvae128);
 }
 #endif
