@@ -179,6 +179,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   maif_bpc* bpc = nullptr;
   maif_maif* maif = nullptr;
   maif_error e = MAIF_OK;
+  bool initial_frame = false;
   if (kind == 1) {
     void* m = arena.take(maif_paif_size(), maif_paif_align());
     e = m ? maif_paif_init(m, maif_paif_size(), &paif_params, &limits, &paif) : MAIF_E_SIZE;
@@ -204,6 +205,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       return finish();
     }
     if (has_image && !in.read_floats(frame, image_size)) return truncated();
+    initial_frame = has_image == 1;
     if (e == MAIF_OK) e = maif_maif_reset(maif, &initial, has_image ? frame : nullptr, warm_up);
   }
   if (e != MAIF_OK) {
@@ -212,7 +214,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   }
 
   std::uint32_t fault_steps = 0, visual_steps = 0;
-  bool have_frame = kind == 3, have_goal_image = false;  // the initial frame (if any) is the latest one
+  bool have_frame = initial_frame, have_goal_image = false;  // the initial frame (if any) is the latest one
   char what[200];
   for (std::uint32_t k = 0; k < steps; ++k) {
     maif_sensors s{};
