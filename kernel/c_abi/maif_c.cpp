@@ -11,10 +11,15 @@ namespace {
 using namespace maif::c_abi;
 namespace k = maif::kernel;
 
+// These instantiations are this library's own (internal linkage, paif.hpp): a program that also
+// instantiates Paif<float, 7> with other flags (-march=native, FMA contraction) keeps both copies,
+// instead of the linker keeping one of them for both.
+struct PinnedBuild {};
+
 struct PaifBlock {
   std::uint32_t magic;
   bool started = false;
-  k::Paif<float, MAIF_JOINTS> controller;
+  k::Paif<float, MAIF_JOINTS, PinnedBuild> controller;
   k::PaifState<float, MAIF_JOINTS> state{};
   PaifBlock(const k::PaifParameters<float, MAIF_JOINTS>& p, const k::JointLimits<float, MAIF_JOINTS>& l)
       : magic(paif_magic), controller(p, l) {}
@@ -23,7 +28,7 @@ struct PaifBlock {
 struct BpcBlock {
   std::uint32_t magic;
   bool started = false;
-  k::Bpc<float, MAIF_JOINTS> controller;
+  k::Bpc<float, MAIF_JOINTS, PinnedBuild> controller;
   k::BpcState<float, MAIF_JOINTS> state{};
   BpcBlock(const k::BpcParameters<float, MAIF_JOINTS>& p, const k::JointLimits<float, MAIF_JOINTS>& l)
       : magic(bpc_magic), controller(p, l) {}

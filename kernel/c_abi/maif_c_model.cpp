@@ -6,6 +6,7 @@
 // and without -march, so that its float results are the same bits on x86-64 and on a Cortex-M7 (the
 // golden traces, data/golden/).
 #include <new>
+#include <tuple>
 
 #include "c_abi_common.hpp"
 #include "maif/kernel/encoder.hpp"
@@ -16,7 +17,28 @@ namespace {
 
 using namespace maif::c_abi;
 namespace k = maif::kernel;
-using Model = maif::model::MAIF_C_MODEL;
+
+// The model as this library instantiates the kernel over it: every layer type wrapped in a type of
+// this anonymous namespace, so that every kernel template instantiated here (Maif, the decoders'
+// layer functions, the encoders) has internal linkage. Without it, a program that also runs the
+// kernel over the same model with other flags (the app's -O3 -march=native path) would share one
+// copy of, e.g., decoder_forward<fast, float, layers> between both, whichever the linker kept: an
+// ODR violation that silently changes the C interface's bits (tests/golden links both to check).
+template <class L>
+struct Local : L {};
+template <class Tuple>
+struct LocalLayers;
+template <class... L>
+struct LocalLayers<std::tuple<L...>> {
+  using type = std::tuple<Local<L>...>;
+};
+struct Model : maif::model::MAIF_C_MODEL {
+  using Generated = maif::model::MAIF_C_MODEL;
+  using visual_decoder = typename LocalLayers<Generated::visual_decoder>::type;
+  using proprio_decoder = typename LocalLayers<Generated::proprio_decoder>::type;
+  using visual_encoder = typename LocalLayers<Generated::visual_encoder>::type;
+  using proprio_encoder = typename LocalLayers<Generated::proprio_encoder>::type;
+};
 using Controller = k::Maif<float, Model, k::DecoderPath::fast>;
 using Parameters = k::MaifParameters<float, Model>;
 

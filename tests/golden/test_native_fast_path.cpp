@@ -3,7 +3,6 @@
 // give outputs within a stated relative tolerance, and the same fault decisions, on every step.
 #include <doctest/doctest.h>
 
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -23,25 +22,20 @@ namespace {
 // The stated tolerance: |native - golden| <= 1e-4 * max(1, |golden|) for every float output.
 constexpr float tolerance = 1e-4f;
 
-// Replays `file` with the native build (within the tolerance) and with the pinned one (bit-exact),
-// and prints the mean wall time of a replayed step for each (information, never a criterion: the
-// replay also reads the file).
+// Replays `file` with the native build (within the tolerance) and with the pinned one (bit for bit),
+// both linked into this one binary: the second check also guards against the two builds' kernel
+// instantiations being merged by the linker (maif_c_model.cpp gives the pinned ones internal linkage).
 void check_native(const char* file, const maif_model* native, const maif_model* pinned) {
   std::vector<unsigned char> arena(16u << 20);
   const std::string path = std::string(MAIF_SOURCE_DIR) + "/data/golden/" + file;
-  double us[2] = {0, 0};
   for (int build = 0; build < 2; ++build) {
     const maif_model* models[] = {build == 0 ? native : pinned};
-    const auto t0 = std::chrono::steady_clock::now();
     const maif::golden::CheckResult r = maif::golden::check_file(path.c_str(), models, 1, arena.data(),
                                                                  arena.size(), build == 0 ? tolerance : 0.0f);
-    const auto t1 = std::chrono::steady_clock::now();
     std::printf("%s: %s\n", build == 0 ? "native fast path" : "pinned golden build", r.message);
     INFO(r.message);
     CHECK(r.ok);
-    if (r.steps > 0) us[build] = std::chrono::duration<double, std::micro>(t1 - t0).count() / r.steps;
   }
-  std::printf("%s: mean replay time per step: native %.1f us, pinned %.1f us\n", file, us[0], us[1]);
 }
 }  // namespace
 

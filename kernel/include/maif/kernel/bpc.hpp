@@ -68,7 +68,8 @@ struct BpcState {
   SafetyState<T, N> safety{};         // the rate limit's memory
 };
 
-template <class T, std::size_t N>
+// Linkage: as Paif's (paif.hpp), for a translation unit that must keep its own copy of the step.
+template <class T, std::size_t N, class Linkage = void>
 class Bpc {
  public:
   using Parameters = BpcParameters<T, N>;

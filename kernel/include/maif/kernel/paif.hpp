@@ -84,7 +84,11 @@ struct PaifOutput : ControlOutput<T, N> {
   T free_energy = T(0);  // F of this step (on a fault step: the last good step's F)
 };
 
-template <class T, std::size_t N>
+// Linkage: any type; only its identity matters. A translation unit that must keep its own copy of the
+// step's machine code (the C interface, built with other floating-point flags than the program that
+// links it) passes a type from an anonymous namespace, which gives the instantiation internal linkage,
+// so that the linker never merges it with another build's Paif<T, N>.
+template <class T, std::size_t N, class Linkage = void>
 class Paif {
  public:
   using Parameters = PaifParameters<T, N>;
