@@ -13,6 +13,11 @@ add_library(maif_app STATIC
   loop_observers.cpp
   maif_controller.cpp
   reach_tasks.cpp
+  report_jobs.cpp
+  report_plan.cpp
+  report_render.cpp
+  report_runner.cpp
+  report_store.cpp
   sim_loop.cpp)
 target_include_directories(maif_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(maif_app
@@ -43,6 +48,7 @@ add_executable(maif
   babble_command.cpp
   cli_parsing.cpp
   render_command.cpp
+  report_command.cpp
   sim_command.cpp
   train_command.cpp
   mvae_eval_command.cpp)

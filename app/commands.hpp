@@ -10,5 +10,6 @@ void add_render_command(CLI::App& app);
 void add_babble_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_mvae_eval_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace maif::app

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   maif::app::add_babble_command(app);
   maif::app::add_train_command(app);
   maif::app::add_mvae_eval_command(app);
+  maif::app::add_report_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

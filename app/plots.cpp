@@ -256,9 +256,15 @@ std::vector<fs::path> write_line_plot(const LinePlotRequest& r) {
        "'set terminal pngcairo size 1000,600 font \"sans,11\"' : 'set terminal png size 1000,600'\n";
   const auto plot = [&](const std::string& terminal, const std::string& ext) {
     s << terminal << "\nset output " << quoted(r.name + ext) << "\nplot ";
+    std::size_t n = 0;
+    for (const auto& [low, high] : r.bands)
+      s << (n++ ? ", \\\n     " : "") << quoted(data.string()) << " skip 1 using " << col(r.x) << ":" << col(low) << ":"
+        << col(high) << " with filledcurves fs transparent solid 0.2 noborder title " << quoted(low + ".." + high)
+        << " noenhanced";
     for (std::size_t i = 0; i < r.series.size(); ++i)
-      s << (i ? ", \\\n     " : "") << quoted(data.string()) << " skip 1 using " << col(r.x) << ":"
-        << col(r.series[i]) << " with linespoints lw 1.5 title " << quoted(r.series[i]) << " noenhanced";
+      s << (n++ ? ", \\\n     " : "") << quoted(data.string()) << " skip 1 using " << col(r.x) << ":"
+        << col(r.series[i]) << (r.lines ? " with lines" : " with linespoints") << " lw 1.5 title "
+        << quoted(r.series[i]) << " noenhanced";
     s << "\nunset output\n";
   };
   plot("eval png_terminal", ".png");

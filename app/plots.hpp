@@ -17,6 +17,7 @@
 // std::runtime_error with a one-line message.
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace maif::app {
@@ -53,6 +54,10 @@ struct LinePlotRequest {
   std::string x;                    // column name
   std::vector<std::string> series;  // column names, one line each
   bool log_y = false;
+  bool lines = false;  // lines only (long series); default: lines with a point per sample
+  // Shaded bands (e.g. a spread around a curve), drawn below the lines: pairs of column names
+  // (lower, upper), one legend entry each, titled "<lower>..<upper>".
+  std::vector<std::pair<std::string, std::string>> bands = {};
   std::string gnuplot = "gnuplot";
 };
 std::vector<std::filesystem::path> write_line_plot(const LinePlotRequest& request);

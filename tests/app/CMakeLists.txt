@@ -14,3 +14,14 @@ if(TARGET maif_model_mvae128)
   add_dependencies(test_maif_reaching maif)
   target_compile_definitions(test_maif_reaching PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 endif()
+
+# `maif report`: the plan, shards, fingerprints and claims on made-up results (fast), and the command
+# end to end (--quick, shards + merge byte for byte, --resume after a kill, bad input, the HTML in
+# headless Chromium): label "report".
+maif_add_doctest(NAME test_report_plan SOURCES test_report_plan.cpp LIBS maif_app)
+if(TARGET maif_model_mvae128)
+  maif_add_doctest(NAME test_report_command SOURCES test_report_command.cpp LIBS PNG::PNG LABELS "report")
+  add_dependencies(test_report_command maif)
+  target_compile_definitions(test_report_command PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
+  set_tests_properties(test_report_command PROPERTIES TIMEOUT 1200)
+endif()
