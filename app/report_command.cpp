@@ -159,7 +159,7 @@ void add_report_command(CLI::App& app) {
   CLI::App* report = app.add_subcommand(
       "report", "Run every experiment of the paper and write report.md, report.html, figures and CSVs");
   report->add_option("--out", f->out, "Output directory (its jobs/ holds one result file per episode)");
-  report->add_flag("--quick", f->quick, "Short goals (1 s) and 3 random goals: a check of the machinery");
+  report->add_flag("--quick", f->quick, "Short goals (0.5 s) and 2 random goals: a check of the machinery");
   report->add_option("--goals", f->goals, "Random goals per controller and noise level")->capture_default_str();
   report->add_option("--jobs", f->jobs, "Worker processes running episodes in parallel")->capture_default_str();
   report->add_option("--shard", f->shard, "Run slice K of N (K/N, 0-based); join with `maif report merge`")

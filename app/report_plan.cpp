@@ -8,11 +8,13 @@
 namespace maif::app {
 namespace {
 
-// Full run: the README's goal times (4 s per goal, 6 s under Jupiter gravity, 2 s imagined).
-constexpr double kGoalTime = 4.0, kJupiterGoalTime = 6.0, kImagineGoalTime = 2.0;
-// --quick: every goal 1 s (0.5 s imagined), 3 random goals unless --goals says otherwise.
-constexpr double kQuickGoalTime = 1.0, kQuickImagineGoalTime = 0.5;
-constexpr int kQuickGoals = 3;
+// Full run: the README's goal times, 4 s per goal (imagined too, so that settle times compare under the
+// same censoring), 6 s under Jupiter gravity.
+constexpr double kGoalTime = 4.0, kJupiterGoalTime = 6.0, kImagineGoalTime = kGoalTime;
+// --quick: every goal 0.5 s, 2 random goals unless --goals says otherwise: a check of the machinery
+// that fits the 3-minute budget on a loaded 2-core machine.
+constexpr double kQuickGoalTime = 0.5, kQuickImagineGoalTime = kQuickGoalTime;
+constexpr int kQuickGoals = 2;
 constexpr std::uint64_t kRandomGoalSeed = 11;   // the README's random-goal runs
 constexpr std::uint64_t kRandomNoiseSeed = 1000;  // + goal index: each episode's sensor-noise seed
 constexpr double kJupiterGravity = 24.79, kJupiterTauScale = 2.0;

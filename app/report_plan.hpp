@@ -18,7 +18,7 @@
 //   noisy-sequence  the sequence under proprioceptive noise of variance 0.5: MAIF, MAIF occluded,
 //                   PAIF, BPC, BPC raw
 //   bias            encoder bias 0.1 rad on joints 1 and 2 (the vision issue): MAIF, MAIF occluded, PAIF
-// --quick shortens every goal (kQuick* below) and uses a few random goals; the plan is otherwise the same.
+// --quick shortens every goal to 0.5 s and uses 2 random goals; the plan is otherwise the same.
 #include <Eigen/Core>
 #include <cstdint>
 #include <nlohmann/json.hpp>

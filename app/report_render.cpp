@@ -48,6 +48,11 @@ struct SequenceStats {
     for (double x : final_mm) sum += x;
     return final_mm.empty() ? NAN : sum / static_cast<double>(final_mm.size());
   }
+  int settled() const {
+    int n = 0;
+    for (const auto& x : settle_s) n += x.has_value();
+    return n;
+  }
   double overshoot_mean() const {
     double sum = 0;
     for (double x : overshoot_mm) sum += x;
@@ -69,13 +74,20 @@ SequenceStats sequence_stats(const json& r) {
   s.max_tau = r["metrics"]["max_abs_tau_nm"].get<double>();
   // Jitter: the RMS change of the EE error between 10 ms samples, in mm (oscillation and noise show here;
   // a smooth approach of 0.5 m in 2 s gives about 2.5 mm).
+  // The steps of the goal itself at a goal switch are left out.
+  std::vector<double> starts;
+  for (const auto& g : r["metrics"]["goals"]) starts.push_back(g["start_s"].get<double>());
   const auto& rows = r["curves"]["rows"];
   double sq = 0;
+  long count = 0;
   for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double t0 = rows[k - 1][0].get<double>(), t1 = rows[k][0].get<double>();
+    if (std::any_of(starts.begin(), starts.end(), [&](double st) { return st > t0 && st <= t1 + 1e-9; })) continue;
     const double d = rows[k][1].get<double>() - rows[k - 1][1].get<double>();
     sq += d * d;
+    ++count;
   }
-  s.jitter_mm = rows.size() > 1 ? 1000.0 * std::sqrt(sq / static_cast<double>(rows.size() - 1)) : 0.0;
+  s.jitter_mm = count ? 1000.0 * std::sqrt(sq / static_cast<double>(count)) : 0.0;
   return s;
 }
 
@@ -263,8 +275,9 @@ std::vector<Claim> judge_claims(const ReportPlan& plan, const std::vector<json>&
       c.numbers = "mean settle time imagined " + fmt("%.2f", imagined->settle_mean()) + " s (" + list(imagined->settle_s) +
                   "), real " + fmt("%.2f", real->settle_mean()) + " s (" + list(real->settle_s) + ")";
       c.verdict = verdict(clearly_less(imagined->settle_mean(), real->settle_mean()));
+      if (imagined->settled() + real->settled() == 0) c.verdict = Verdict::not_comparable;
       c.why = "held if the imagined mean settle time (1 cm band; a goal not settled counts as its whole duration) is at "
-              "least 1 % below the real one";
+              "least 1 % below the real one; not comparable if no goal settled in either";
       claims.push_back(c);
     }
   }
@@ -336,11 +349,15 @@ std::vector<Claim> judge_claims(const ReportPlan& plan, const std::vector<json>&
       faster.numbers = "mean settle time MAIF " + fmt("%.2f", m->settle_mean()) + " s (" + list(m->settle_s) + "), PAIF " +
                        fmt("%.2f", p->settle_mean()) + " s (" + list(p->settle_s) + ")";
       faster.verdict = verdict(clearly_less(m->settle_mean(), p->settle_mean()));
-      faster.why = "held if MAIF's mean settle time (unsettled goals count as their duration) is at least 1 % below PAIF's";
+      faster.why = "held if MAIF's mean settle time (unsettled goals count as their duration) is at least 1 % below PAIF's; "
+                   "not comparable if no goal settled in either";
+      if (m->settled() + p->settled() == 0) faster.verdict = Verdict::not_comparable;
       images.numbers = "mean settle time camera " + fmt("%.2f", m->settle_mean()) + " s, occluded " + fmt("%.2f", o->settle_mean()) +
                        " s; EE RMSE " + fmt("%.4f", m->rmse_m) + " / " + fmt("%.4f", o->rmse_m) + " m";
       images.verdict = verdict(m->settle_mean() < 0.95 * o->settle_mean());
-      images.why = "held if the camera shortens MAIF's mean settle time by at least 5 % against occluded MAIF";
+      images.why = "held if the camera shortens MAIF's mean settle time by at least 5 % against occluded MAIF; not "
+                   "comparable if no goal settled in either";
+      if (m->settled() + o->settled() == 0) images.verdict = Verdict::not_comparable;
       for (Claim* c : {&steady, &least, &faster, &images}) claims.push_back(*c);
     }
   }
@@ -362,7 +379,9 @@ std::vector<Claim> judge_claims(const ReportPlan& plan, const std::vector<json>&
                     fmt("%.2f", p->settle_mean()) + " / " + fmt("%.2f", b->settle_mean()) + " s; final " +
                     fmt("%.1f", m->final_mean()) + " / " + fmt("%.1f", p->final_mean()) + " / " + fmt("%.1f", b->final_mean()) + " mm";
         c.verdict = verdict(clearly_less(m->overshoot_mean(), p->overshoot_mean()) && clearly_less(m->settle_mean(), p->settle_mean()));
-        c.why = "held if MAIF's mean overshoot and mean settle time are each at least 1 % below PAIF's";
+        c.why = "held if MAIF's mean overshoot and mean settle time are each at least 1 % below PAIF's; not comparable if "
+                "no goal settled in either";
+        if (m->settled() + p->settled() == 0) c.verdict = Verdict::not_comparable;
       };
       judge(paper, 1);
       judge(variant, 2);
@@ -658,7 +677,7 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
   Document doc(dir);
   const std::string title = "maif report: the paper's experiments";
   doc.heading(1, title);
-  doc.paragraph(std::string(plan.config.quick ? "Quick run (--quick): every goal 1 s, a few random goals; the numbers test "
+  doc.paragraph(std::string(plan.config.quick ? "Quick run (--quick): every goal 0.5 s, 2 random goals; the numbers test "
                                                 "the machinery, not the paper's claims. "
                                               : "") +
                 "Model weights SHA-256 " + model + "; report version " + std::to_string(kReportVersion) + "; " +

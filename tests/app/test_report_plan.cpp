@@ -33,7 +33,7 @@ TEST_CASE("the plan: unique sorted jobs, shared runs, shards that partition it")
   config.quick = true;
   const ReportPlan plan = plan_report(config);
   CHECK(plan.experiments.size() == experiment_names().size());
-  CHECK(plan.config.goals == 3);
+  CHECK(plan.config.goals == 2);
   std::set<std::string> keys;
   for (std::size_t i = 0; i < plan.jobs.size(); ++i) {
     keys.insert(plan.jobs[i].key);
@@ -42,14 +42,14 @@ TEST_CASE("the plan: unique sorted jobs, shared runs, shards that partition it")
   CHECK(keys.size() == plan.jobs.size());
   // The sequence's MAIF run is the vision experiment's MAIF run: one job.
   CHECK(plan.experiments[0].variants[0][0].jobs == plan.experiments[1].variants[0][0].jobs);
-  // Random: 3 noise levels, 13 controller variants x 3 goals.
+  // Random: 3 noise levels, 13 controller variants x 2 goals.
   const Experiment& random = plan.experiments[3];
   CHECK(random.name == "random");
   CHECK(random.groups == std::vector<std::string>{"ideal", "noise0.5", "noise0.01"});
   std::size_t random_jobs = 0;
   for (const auto& g : random.variants)
     for (const auto& v : g) random_jobs += v.jobs.size();
-  CHECK(random_jobs == 13 * 3);
+  CHECK(random_jobs == 13 * 2);
   // The paper's noise level is in the plan, as variance 0.5.
   CHECK(plan.jobs[random.variants[1][0].jobs[0]].noise_q == doctest::Approx(0.5));
 
