@@ -77,6 +77,45 @@ class PlanBuilder {
   std::map<std::string, std::size_t> index_;
 };
 
+
+// What the report says under each experiment's heading about its set-up.
+std::string note_of(const std::string& name) {
+  static const std::map<std::string, std::string> notes = {
+      {"sequence",
+       "The paper's five joint goals from home, one after the other. BPC raw feeds the goal steps to the impedance "
+       "law; BPC (goal filter) passes them through our first-order filter (0.3 s), a stand-in for the motion "
+       "generator a Panda user would put in front of it: the paper does not say which it used, so both are reported."},
+      {"vision",
+       "The camera's part: the same sequence with pixel noise of variance 0.25 (the paper's), with the camera "
+       "occluded (an all-zero image), and PAIF, which has no camera."},
+      {"imagine",
+       "The paper's mental simulation: MAIF's belief driven by the goal terms alone, no robot and no action; the "
+       "joint errors are q_d - mu, the image error is the goal image's."},
+      {"random",
+       "Goals drawn uniformly in the reach box (seed 11; --goals N takes the first N, so a smaller run is a prefix "
+       "of the full one), each from home. Noise: Gaussian on every measured joint angle, variance 0.5 rad^2 (the "
+       "paper's Sigma_q) and 0.01 (where this project's earlier tables were). The figure is the paper's: the EE "
+       "RMSE across goals per time step; the bands are the 10th..90th percentiles of the EE error across goals."},
+      {"jupiter",
+       "g = 24.79 m/s^2 while the robot's gravity compensation (BPC's) keeps its Earth model; the torque limits "
+       "are doubled, as joint 2 cannot hold the arm under Jupiter gravity otherwise."},
+      {"compliance",
+       "The paper changes the motors' stiffness from 0.61 to 0.01 N m/rad. On this plant that is a joint spring "
+       "about q = 0 of at most 1.5 N m at the goals (0.61 N m/rad x 2.5 rad on joint 6), about 1 % of the "
+       "impedance gains' 50-600 N m/rad: it hardly loads the arm, and the claims table checks from the numbers "
+       "whether it moves any final error. The variant (20 % of each joint's "
+       "torque limit per rad: 17.4 N m/rad on joints 1-4, 2.4 on 5-7) loads a joint 1 rad from rest as much as a "
+       "fifth of its limit, an unmodelled torque of the size of the gravity torques: there the integrating "
+       "controllers must adapt and BPC, a PD law with no integrator, keeps an error."},
+      {"noisy-sequence", "The sequence with Gaussian noise of variance 0.5 rad^2 (the paper's Sigma_q) on every measured joint angle."},
+      {"bias",
+       "The vision issue's test: the measured joints 1 and 2 read 0.1 rad high, the camera sees the true arm, the "
+       "goal is given as joints and as the goal pose's image. Errors are from the true goal."},
+  };
+  const auto it = notes.find(name);
+  return it == notes.end() ? std::string() : it->second;
+}
+
 }  // namespace
 
 double JobSpec::cost() const {
@@ -246,6 +285,7 @@ ReportPlan plan_report(const ReportConfig& config_in) {
     }
   }
   builder.finish();
+  for (auto& e : plan.experiments) e.note = note_of(e.name);
   return plan;
 }
 

@@ -78,6 +78,7 @@ struct Experiment {
   std::vector<std::string> groups;  // random: the noise levels' group names ("ideal", "noise0.5", ...)
   std::vector<std::vector<Variant>> variants;  // per group (a sequence experiment has one group)
   double goal_time_s = 0.0;
+  std::string note;  // what the report says about the set-up, under the experiment's heading
 };
 
 struct ReportPlan {
@@ -98,8 +99,8 @@ ReportPlan plan_report(const ReportConfig& config);
 // joint's torque limit per radian (17.4 N m/rad on joints 1-4, 2.4 on 5-7), so a goal 1 rad from the
 // spring's rest angle q = 0 loads the joint as much as a fifth of its torque limit, comparable to
 // the gravity torques the baselines' models assume away. At 0.61 or 0.01 N m/rad the spring torque
-// at the goals (< 1.6 N m) is below 1 % of the arm's gravity torques and the 600 N m/rad impedance
-// gain, so those runs cannot show adaptation.
+// at the goals is at most 1.5 N m (2.5 rad on joint 6), about 1 % of the impedance gains'
+// 50-600 N m/rad, so those runs can hardly show adaptation (judge_claims checks it from the numbers).
 inline constexpr double kPaperStiffnessBefore = 0.61, kPaperStiffnessAfter = 0.01;
 std::vector<double> compliance_variant_stiffness();
 

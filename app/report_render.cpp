@@ -697,6 +697,7 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
 
   for (const auto& e : plan.experiments) {
     doc.heading(2, e.title + " (" + e.name + ")");
+    if (!e.note.empty()) doc.paragraph(e.note);
     if (e.random) {
       for (std::size_t g = 0; g < e.groups.size(); ++g) {
         std::vector<std::string> header = {"t"}, series;

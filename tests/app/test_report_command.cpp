@@ -170,7 +170,7 @@ TEST_CASE("a killed run resumes: finished jobs are kept, nothing is recomputed t
   CHECK(r.out.find("reused " + std::to_string(finished) + " finished") != std::string::npos);
   const auto again = run_maif(args + " --resume");
   REQUIRE(again.exit_code == 0);
-  CHECK(again.out.find("ran 0, reused 6 finished") != std::string::npos);
+  CHECK(again.out.find("ran 0, reused 4 finished") != std::string::npos);  // bias: 3 runs, imagine: 1
   // Each job's result is the one the full run computed, byte for byte.
   std::size_t compared = 0;
   for (const auto& e : fs::directory_iterator(d / "jobs")) {
@@ -178,7 +178,7 @@ TEST_CASE("a killed run resumes: finished jobs are kept, nothing is recomputed t
     CHECK(slurp(e.path()) == slurp(whole / "jobs" / e.path().filename()));
     ++compared;
   }
-  CHECK(compared == 6);
+  CHECK(compared == 4);
 }
 
 namespace {
