@@ -78,7 +78,7 @@ struct Experiment {
   std::vector<std::string> groups;  // random: the noise levels' group names ("ideal", "noise0.5", ...)
   std::vector<std::vector<Variant>> variants;  // per group (a sequence experiment has one group)
   double goal_time_s = 0.0;
-  std::string note;  // what the report says about the set-up, under the experiment's heading
+  std::string note = {};  // what the report says about the set-up, under the experiment's heading
 };
 
 struct ReportPlan {
