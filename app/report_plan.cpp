@@ -119,7 +119,8 @@ std::string note_of(const std::string& name) {
 }  // namespace
 
 double JobSpec::cost() const {
-  const double per_second = controller == "maif" ? 1.0 : 0.12;
+  // Measured under load: a 4 s episode takes 5.4 s of CPU with MAIF, 0.15-0.17 s with PAIF or BPC.
+  const double per_second = controller == "maif" ? 1.0 : 0.03;
   return episode.duration_s * per_second;
 }
 

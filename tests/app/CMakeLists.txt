@@ -15,13 +15,18 @@ if(TARGET maif_model_mvae128)
   target_compile_definitions(test_maif_reaching PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 endif()
 
-# `maif report`: the plan, shards, fingerprints and claims on made-up results (fast), and the command
-# end to end (--quick, shards + merge byte for byte, --resume after a kill, bad input, the HTML in
-# headless Chromium): label "report".
+# `maif report`: the plan, shards, fingerprints and claims on made-up results (fast), the command end
+# to end (--quick, shards + merge byte for byte, --resume after a kill, bad input, the HTML in headless
+# Chromium) and the Slurm job array: label "report".
 maif_add_doctest(NAME test_report_plan SOURCES test_report_plan.cpp LIBS maif_app)
 if(TARGET maif_model_mvae128)
   maif_add_doctest(NAME test_report_command SOURCES test_report_command.cpp LIBS PNG::PNG LABELS "report")
   add_dependencies(test_report_command maif)
   target_compile_definitions(test_report_command PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
   set_tests_properties(test_report_command PROPERTIES TIMEOUT 1200)
+  # The Slurm job array against a real single-node Slurm the script starts and stops (Debian's slurmctld,
+  # slurmd, munge; .ci/setup installs them).
+  add_test(NAME test_report_slurm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_report_slurm.sh $<TARGET_FILE:maif> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_report_slurm PROPERTIES LABELS "report;slurm" TIMEOUT 900)
 endif()
