@@ -257,13 +257,16 @@ std::vector<fs::path> write_line_plot(const LinePlotRequest& r) {
   const auto plot = [&](const std::string& terminal, const std::string& ext) {
     s << terminal << "\nset output " << quoted(r.name + ext) << "\nplot ";
     std::size_t n = 0;
-    for (const auto& [low, high] : r.bands)
+    for (std::size_t b = 0; b < r.bands.size(); ++b) {
+      const auto& [low, high] = r.bands[b];
       s << (n++ ? ", \\\n     " : "") << quoted(data.string()) << " skip 1 using " << col(r.x) << ":" << col(low) << ":"
-        << col(high) << " with filledcurves fs transparent solid 0.2 noborder title " << quoted(low + ".." + high)
-        << " noenhanced";
+        << col(high) << " with filledcurves fs transparent solid 0.2 noborder";
+      if (b < r.band_series.size() && r.band_series[b] >= 0) s << " lc " << r.band_series[b] + 1;
+      s << " title " << quoted(low + ".." + high) << " noenhanced";
+    }
     for (std::size_t i = 0; i < r.series.size(); ++i)
       s << (n++ ? ", \\\n     " : "") << quoted(data.string()) << " skip 1 using " << col(r.x) << ":"
-        << col(r.series[i]) << (r.lines ? " with lines" : " with linespoints") << " lw 1.5 title "
+        << col(r.series[i]) << (r.lines ? " with lines" : " with linespoints") << " lw 1.5 lc " << i + 1 << " title "
         << quoted(r.series[i]) << " noenhanced";
     s << "\nunset output\n";
   };

@@ -58,6 +58,7 @@ struct LinePlotRequest {
   // Shaded bands (e.g. a spread around a curve), drawn below the lines: pairs of column names
   // (lower, upper), one legend entry each, titled "<lower>..<upper>".
   std::vector<std::pair<std::string, std::string>> bands = {};
+  std::vector<int> band_series = {};  // per band: the index of the series whose colour it takes (or none)
   std::string gnuplot = "gnuplot";
 };
 std::vector<std::filesystem::path> write_line_plot(const LinePlotRequest& request);

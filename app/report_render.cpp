@@ -593,7 +593,7 @@ void write_column_csv(const std::vector<std::pair<std::string, const json*>>& ru
 
 std::string plot(const fs::path& dir, const std::string& name, const std::string& title, const std::string& ylabel,
                  const std::vector<std::string>& series, const std::vector<std::pair<std::string, std::string>>& bands = {},
-                 bool log_y = false, const std::string& csv_name = "") {
+                 bool log_y = false, const std::string& csv_name = "", const std::vector<int>& band_series = {}) {
   LinePlotRequest r;
   r.csv = dir / "csv" / ((csv_name.empty() ? name : csv_name) + ".csv");
   r.out_dir = dir / "figures";
@@ -604,6 +604,7 @@ std::string plot(const fs::path& dir, const std::string& name, const std::string
   r.x = "t";
   r.series = series;
   r.bands = bands;
+  r.band_series = band_series;
   r.lines = true;
   r.log_y = log_y;
   write_line_plot(r);
@@ -720,12 +721,17 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
         const std::string name = "random_" + e.groups[g];
         csv.write(dir / "csv" / (name + ".csv"));
         // The spread of MAIF and PAIF as bands (10th to 90th percentile), the others as lines only.
-        for (const auto& v : e.variants[g])
-          if (v.id == "maif" || v.id == "paif") bands.emplace_back(v.id + "_p10", v.id + "_p90");
+        std::vector<int> band_series;
+        for (std::size_t i = 0; i < e.variants[g].size(); ++i) {
+          const Variant& v = e.variants[g][i];
+          if (v.id != "maif" && v.id != "paif") continue;
+          bands.emplace_back(v.id + "_p10", v.id + "_p90");
+          band_series.push_back(static_cast<int>(i));
+        }
         const std::string level = e.groups[g] == "ideal" ? "ideal sensors" : "joint noise variance " + e.groups[g].substr(5);
         doc.heading(3, level);
         doc.image(plot(dir, name, "Random goals, " + level + ": EE RMSE across goals per time step (bands: p10..p90)",
-                       "EE error (m)", series, bands),
+                       "EE error (m)", series, bands, false, "", band_series),
                   "random goals, " + level);
         std::vector<std::vector<std::string>> rows;
         for (std::size_t i = 0; i < stats.size(); ++i)

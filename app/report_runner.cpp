@@ -1,5 +1,6 @@
 #include "report_runner.hpp"
 
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -140,6 +141,9 @@ RunCounts run_report_jobs(const ReportPlan& plan, const fs::path& dir, const std
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("report: fork failed");
     if (pid == 0) {
+      // A worker dies with the run: a killed parent must not leave workers draining the queue.
+      ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+      if (::getppid() == 1) ::_exit(1);
       ::close(queue[1]);
       ::close(results[0]);
       std::uint32_t index;

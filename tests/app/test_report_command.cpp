@@ -151,10 +151,12 @@ TEST_CASE("--shard K/N + merge: the same bytes as one run; foreign shards are re
 TEST_CASE("a killed run resumes: finished jobs are kept, nothing is recomputed twice, same bytes") {
   const fs::path& whole = quick_dir();
   const fs::path d = temp("killed");
-  const std::string args = "report --quick --only bias,imagine --jobs 1 --no-progress --out " + d.string();
-  // SIGKILL after 4 s: mid-job (a job takes a few seconds here).
+  const std::string args = "report --quick --only bias,imagine --jobs 2 --no-progress --out " + d.string();
+  // SIGKILL to the parent after 4 s, mid-job (a job takes a few seconds here); its workers must die with it.
   std::system(("timeout -s KILL 4 " + std::string(MAIF_EXE) + " " + args + " >/dev/null 2>&1").c_str());
   REQUIRE(fs::exists(d / "manifest.json"));
+  std::system("sleep 1");
+  CHECK(std::system(("pgrep -f -- '--out " + d.string() + "$' >/dev/null").c_str()) != 0);
   std::size_t finished = 0;
   for (const auto& e : fs::directory_iterator(d / "jobs")) {
     if (e.path().extension() != ".json") continue;  // a killed writer's temporary file has another name
