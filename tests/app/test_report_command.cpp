@@ -205,8 +205,10 @@ std::pair<double, int> ink(const fs::path& png) {
 
 TEST_CASE("report.html in headless Chromium: not blank, the claims table is there") {
   const fs::path& d = quick_dir();
-  const fs::path shot = temp("screenshot.png"), dom = temp("dom.html");
-  const std::string chromium = "chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1200,2400 ";
+  const fs::path shot = temp("screenshot.png"), dom = temp("dom.html"), profile = temp("chromium_profile");
+  // A fresh profile: a shared one can be locked by another chromium.
+  const std::string chromium = "chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --user-data-dir=" +
+                               profile.string() + " --window-size=1200,2400 ";
   const std::string url = "file://" + fs::absolute(d / "report.html").string();
   REQUIRE(std::system((chromium + "--screenshot=" + shot.string() + " " + url + " >/dev/null 2>&1").c_str()) == 0);
   REQUIRE(std::system((chromium + "--dump-dom " + url + " >" + dom.string() + " 2>/dev/null").c_str()) == 0);
