@@ -23,7 +23,7 @@ if(TARGET maif_model_mvae128)
   maif_add_doctest(NAME test_report_command SOURCES test_report_command.cpp LIBS PNG::PNG LABELS "report")
   add_dependencies(test_report_command maif)
   target_compile_definitions(test_report_command PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
-  set_tests_properties(test_report_command PROPERTIES TIMEOUT 1200)
+  set_tests_properties(test_report_command PROPERTIES TIMEOUT 3600)  # ~2 min of CPU; 20 min wall at load 10
   # The Slurm job array against a real single-node Slurm the script starts and stops (Debian's slurmctld,
   # slurmd, munge; .ci/setup installs them).
   add_test(NAME test_report_slurm
