@@ -126,7 +126,7 @@ Eigen::VectorXd per_joint(const std::vector<double>& v, int n) {
 nlohmann::ordered_json run_job(const JobSpec& spec, const std::string& fingerprint) {
   const ControllerInfo* info = find_controller(spec.controller);
   if (!info) throw std::invalid_argument("report job " + spec.key + ": unknown controller '" + spec.controller + "'");
-  plant::ArmDescription arm = plant::load_arm_urdf(plant::default_urdf_path());
+  plant::ArmDescription arm = plant::load_shipped_arm();
   for (auto& j : arm.joints) j.effort *= spec.tau_max_scale;
   const int n = arm.dof();
 

@@ -18,7 +18,7 @@ extern "C" {
 maif_test_plant* maif_test_plant_create(const double q0[7]) {
   try {
     auto p = std::make_unique<maif_test_plant>();
-    p->arm = maif::plant::load_arm_urdf(maif::plant::default_urdf_path());
+    p->arm = maif::plant::load_shipped_arm();
     p->plant = std::make_unique<maif::plant::Plant>(p->arm, maif::plant::PlantConfig{});
     p->plant->reset(Eigen::Map<const Eigen::VectorXd>(q0, 7));
     return p.release();
