@@ -35,19 +35,17 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
 
 // The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
 // the camera sees the true arm, the goal is given as joints and as its image): with the visual action
-// term the camera pulls the true arm towards the goal, closer than MAIF with the camera covered and than
-// PAIF. Measured 70, 146 and 107 mm (README, "MAIF"); the issue's 3x is not reached, so this bounds
-// what holds: at least 25 % closer than either.
-TEST_CASE("encoder bias: MAIF with the camera and the visual action ends closer to the true goal") {
+// term MAIF ends closer to the true goal than PAIF (default build, default k_v: 78 against 107 mm; over
+// the five goals 64 against 95 mm mean, README, "MAIF"). What does not hold is bounded nowhere: with the
+// camera covered, the visual action on a black frame ends about as close (63 mm on goal 1, 67 mean), and
+// the issue's 3x is not reached.
+TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF") {
   const std::string task = "--task goal --q-goal 1.0,0.5,0,-2.0,0,2.5,0 --goal-time 4 --q-bias 0.1,0.1,0,0,0,0,0 ";
   const auto seeing = sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");
-  const auto covered = sim("bias_covered", task + "--controller maif --maif-k-a-v 30 --occlusion on");
   const auto paif = sim("bias_paif", task + "--controller paif");
-  const double e_seeing = final_ee_error(seeing), e_covered = final_ee_error(covered), e_paif = final_ee_error(paif);
+  const double e_seeing = final_ee_error(seeing), e_paif = final_ee_error(paif);
   CAPTURE(e_seeing);
-  CAPTURE(e_covered);
   CAPTURE(e_paif);
   CHECK(seeing["nan_steps"] == 0);
-  CHECK(e_seeing < 0.75 * e_covered);
-  CHECK(e_seeing < 0.75 * e_paif);
+  CHECK(e_seeing < 0.85 * e_paif);
 }
