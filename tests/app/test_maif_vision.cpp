@@ -36,7 +36,7 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
 // The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
 // the camera sees the true arm, the goal is given as joints and as its image): with the visual action
 // term MAIF ends closer to the true goal than PAIF (default build, default k_v: 78 against 107 mm; over
-// the five goals 64 against 95 mm mean, README, "MAIF"). What does not hold is bounded nowhere: with the
+// the five goals 64 against 95 mm mean, README, "MAIF"). What does not hold is not asserted: with the
 // camera covered, the visual action on a black frame ends about as close (63 mm on goal 1, 67 mean), and
 // the issue's 3x is not reached.
 TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF") {
