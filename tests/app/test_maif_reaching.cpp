@@ -49,8 +49,8 @@ TEST_CASE("MAIF with the camera occluded still reaches through proprioception") 
 }
 
 // The goal image pulls the imagined belief towards where the decoder draws the arm at the goal: at the
-// tuned k_v the imagined joints end 2.5-14.6 mm from the goal (README, "MAIF"), so the bound is 2 cm, and
-// the imagined belief settles (within 1 cm) faster than the robot on the goals where it settles.
+// tuned k_v 5e-4 the imagined joints end 0.8-8.4 mm from the goals (README, "MAIF"), at 1e-3 up to 14.6 mm;
+// the bound is 2 cm, and the imagined belief settles (within 1 cm) faster than the robot where it settles.
 TEST_CASE("mental simulation: the imagined joints approach the goals, faster than the robot") {
   const auto imagined = sim("imagine", "--mode imagine --goal-time 2");
   const auto real = sim("real_for_imagine", "--goal-time 4");
