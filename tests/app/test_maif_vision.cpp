@@ -30,15 +30,15 @@ TEST_CASE("covering the camera changes MAIF's result on the sequence, and both s
     largest_difference = std::max(largest_difference, std::abs(final_ee_error(seeing, g) - final_ee_error(covered, g)));
   }
   CAPTURE(largest_difference);
-  CHECK(largest_difference > 0.002);  // 3.9 mm measured at the default k_v 5e-4 (goal 2: 1.2 seeing, 5.1 covered)
+  CHECK(largest_difference > 0.001);  // 1.7 mm measured at the default k_v 1e-4 (goal 5: 0.3 seeing, 2.0 covered)
 }
 
 // The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
 // the camera sees the true arm, the goal is given as joints and as its image): with the visual action
-// term MAIF ends closer to the true goal than PAIF (default build, default k_v: 78 against 107 mm; over
-// the five goals 64 against 95 mm mean, README, "MAIF"). What does not hold is not asserted: with the
-// camera covered, the visual action on a black frame ends about as close (63 mm on goal 1, 67 mean), and
-// the issue's 3x is not reached.
+// term MAIF ends closer to the true goal than PAIF (default build, default k_v 1e-4: 85 against 107 mm;
+// at k_v 5e-4 64 against 95 mm mean over the sequence, README, "MAIF"). What does not hold is not
+// asserted: with the camera covered, the visual action on a black frame ends about as close, and the
+// issue's 3x is not reached.
 TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF") {
   const std::string task = "--task goal --q-goal 1.0,0.5,0,-2.0,0,2.5,0 --goal-time 4 --q-bias 0.1,0.1,0,0,0,0,0 ";
   const auto seeing = sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");

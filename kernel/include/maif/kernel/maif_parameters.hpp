@@ -90,19 +90,19 @@ const char* parameters_error(const MaifParameters<T, Model>& p) {
 // this plant (README, "MAIF"), as one value for every joint. The action law then equals PAIF's
 // (Sigma_q = Sigma_qdot = 1, k_a = 700: with the dataset's joint variances, ~0.1 rad^2, the position
 // term is ten times the velocity term and the arm oscillates); z_rate 8000/s lets the belief g_q(z)
-// settle within ~50 ms. k_v = 5e-4 (the paper: 0.1), swept on the model retrained on 240k frames
-// (1e-4 .. 3e-2, with and without occlusion, in the default and the AVX2 trainer build): the largest
-// weight at which the sequence reaches 5/5 goals within 1 cm with and without the camera in both builds
-// with a margin (worst 5.1 mm), and occluding the camera changes the result (final errors up to 3.9 mm
-// apart). At 1e-3 whether a goal ends within 1 cm flips with last-bit differences of the start-up z
-// between the builds (4/5 against 5/5); from 3e-3 on the decoder's inexact arm pixels (15 dB PSNR over
-// the arm) bias the reached pose past 1 cm (README, "MAIF"). k_q and the beliefs' Sigma_mu, Sigma_mu',
-// k_mu are the paper's (MaifParameters).
+// settle within ~50 ms. k_v = 1e-4 (the paper: 0.1), swept on the model retrained on 240k frames
+// (1e-4 .. 3e-2, with and without occlusion, in the default and the AVX2 trainer build). From 5e-4 on the
+// image term makes the explicit z update amplify rounding: the -march=native fast path and the pinned
+// golden build, which agree to 5e-7 (relative) over 100 steps at 1e-4, are 2 % apart in F after 16 steps
+// at 5e-4 (tests/golden/test_native_fast_path.cpp), and at 1e-3 whether a goal ends within 1 cm flips
+// between the builds (4/5 against 5/5). 1e-4 reaches 5/5 in both builds (worst 2.1 mm); occluding the
+// camera changes the final errors by up to 1.7 mm (README, "MAIF"). k_q and the beliefs' Sigma_mu,
+// Sigma_mu', k_mu are the paper's (MaifParameters).
 // `maif sim` starts from these and its --maif-* flags replace single values (its --help prints them).
 // k_a_v = 0: the paper's proprioceptive action law (the visual action of maif.hpp is off).
 template <class T>
 struct MaifTuning {
-  T k_q = T(0.6), k_v = T(5e-4), z_rate = T(8000), k_a = T(700), k_a_v = T(0);
+  T k_q = T(0.6), k_v = T(1e-4), z_rate = T(8000), k_a = T(700), k_a_v = T(0);
   T var_q = T(1), var_qdot = T(1), var_mu = T(2.5), var_muprime = T(1), k_mu = T(11.67);
 };
 
