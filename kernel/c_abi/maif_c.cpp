@@ -57,6 +57,41 @@ Block* block_of(void* handle, std::uint32_t magic) {
   return b && b->magic == magic ? b : nullptr;
 }
 
+// init, reset and step of PAIF and BPC differ only in the block, its magic and the parameters' check.
+template <class Block, class Params, class Handle>
+maif_error init_block(void* memory, size_t size, const Params* params, const maif_limits* limits, Handle** handle,
+                      const char* (*params_check)(const Params*)) {
+  const maif_error e = check_block(memory, size, sizeof(Block), alignof(Block), params, limits, handle);
+  if (e != MAIF_OK) return e;
+  if (params_check(params)) return MAIF_E_PARAMETERS;
+  *handle = reinterpret_cast<Handle*>(new (memory) Block(to_parameters(*params), to_limits(*limits)));
+  return MAIF_OK;
+}
+
+template <class Block>
+maif_error reset_block(void* handle, const maif_sensors* initial, std::uint32_t magic) {
+  Block* b = block_of<Block>(handle, magic);
+  if (!handle || !initial) return MAIF_E_NULL;
+  if (!b) return MAIF_E_NOT_INITIALISED;
+  b->started = !b->controller.reset(b->state, to_sensors(*initial)).fault();
+  return b->started ? MAIF_OK : MAIF_E_NON_FINITE;
+}
+
+template <class Block>
+maif_error step_block(void* handle, const maif_sensors* sensors, const float* goal, maif_output* out,
+                      std::uint32_t magic) {
+  Block* b = block_of<Block>(handle, magic);
+  if (!handle || !sensors || !goal || !out) return MAIF_E_NULL;
+  if (!b) return MAIF_E_NOT_INITIALISED;
+  *out = maif_output{};
+  if (!b->started) return MAIF_E_NOT_RESET;
+  const auto r = b->controller.step(b->state, to_sensors(*sensors), to_vector(goal));
+  from_vector(r.torque, out->torque);
+  out->fault = fault_word(r.status);
+  if constexpr (requires { r.free_energy; }) out->free_energy = r.free_energy;  // BPC has none: 0
+  return MAIF_OK;
+}
+
 }  // namespace
 
 extern "C" {
@@ -113,33 +148,16 @@ size_t maif_paif_align(void) { return alignof(PaifBlock); }
 
 maif_error maif_paif_init(void* memory, size_t size, const maif_paif_params* params, const maif_limits* limits,
                           maif_paif** handle) {
-  const maif_error e = check_block(memory, size, sizeof(PaifBlock), alignof(PaifBlock), params, limits, handle);
-  if (e != MAIF_OK) return e;
-  if (maif_paif_params_check(params)) return MAIF_E_PARAMETERS;
-  *handle = reinterpret_cast<maif_paif*>(new (memory) PaifBlock(to_parameters(*params), to_limits(*limits)));
-  return MAIF_OK;
+  return init_block<PaifBlock>(memory, size, params, limits, handle, maif_paif_params_check);
 }
 
 maif_error maif_paif_reset(maif_paif* handle, const maif_sensors* initial) {
-  PaifBlock* b = block_of<PaifBlock>(handle, paif_magic);
-  if (!handle || !initial) return MAIF_E_NULL;
-  if (!b) return MAIF_E_NOT_INITIALISED;
-  b->started = !b->controller.reset(b->state, to_sensors(*initial)).fault();
-  return b->started ? MAIF_OK : MAIF_E_NON_FINITE;
+  return reset_block<PaifBlock>(handle, initial, paif_magic);
 }
 
 maif_error maif_paif_step(maif_paif* handle, const maif_sensors* sensors, const float goal[MAIF_JOINTS],
                           maif_output* out) {
-  PaifBlock* b = block_of<PaifBlock>(handle, paif_magic);
-  if (!handle || !sensors || !goal || !out) return MAIF_E_NULL;
-  if (!b) return MAIF_E_NOT_INITIALISED;
-  *out = maif_output{};
-  if (!b->started) return MAIF_E_NOT_RESET;
-  const auto r = b->controller.step(b->state, to_sensors(*sensors), to_vector(goal));
-  from_vector(r.torque, out->torque);
-  out->fault = fault_word(r.status);
-  out->free_energy = r.free_energy;
-  return MAIF_OK;
+  return step_block<PaifBlock>(handle, sensors, goal, out, paif_magic);
 }
 
 // ---- BPC ----
@@ -162,34 +180,17 @@ size_t maif_bpc_size(void) { return sizeof(BpcBlock); }
 size_t maif_bpc_align(void) { return alignof(BpcBlock); }
 
 maif_error maif_bpc_init(void* memory, size_t size, const maif_bpc_params* params, const maif_limits* limits,
-                         maif_bpc** handle) {
-  const maif_error e = check_block(memory, size, sizeof(BpcBlock), alignof(BpcBlock), params, limits, handle);
-  if (e != MAIF_OK) return e;
-  if (maif_bpc_params_check(params)) return MAIF_E_PARAMETERS;
-  *handle = reinterpret_cast<maif_bpc*>(new (memory) BpcBlock(to_parameters(*params), to_limits(*limits)));
-  return MAIF_OK;
+                          maif_bpc** handle) {
+  return init_block<BpcBlock>(memory, size, params, limits, handle, maif_bpc_params_check);
 }
 
 maif_error maif_bpc_reset(maif_bpc* handle, const maif_sensors* initial) {
-  BpcBlock* b = block_of<BpcBlock>(handle, bpc_magic);
-  if (!handle || !initial) return MAIF_E_NULL;
-  if (!b) return MAIF_E_NOT_INITIALISED;
-  b->started = !b->controller.reset(b->state, to_sensors(*initial)).fault();
-  return b->started ? MAIF_OK : MAIF_E_NON_FINITE;
+  return reset_block<BpcBlock>(handle, initial, bpc_magic);
 }
 
 maif_error maif_bpc_step(maif_bpc* handle, const maif_sensors* sensors, const float goal[MAIF_JOINTS],
-                         maif_output* out) {
-  BpcBlock* b = block_of<BpcBlock>(handle, bpc_magic);
-  if (!handle || !sensors || !goal || !out) return MAIF_E_NULL;
-  if (!b) return MAIF_E_NOT_INITIALISED;
-  *out = maif_output{};
-  if (!b->started) return MAIF_E_NOT_RESET;
-  const auto r = b->controller.step(b->state, to_sensors(*sensors), to_vector(goal));
-  from_vector(r.torque, out->torque);
-  out->fault = fault_word(r.status);
-  out->free_energy = 0.0f;
-  return MAIF_OK;
+                          maif_output* out) {
+  return step_block<BpcBlock>(handle, sensors, goal, out, bpc_magic);
 }
 
 }  // extern "C"
