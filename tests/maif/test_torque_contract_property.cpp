@@ -200,30 +200,28 @@ void check_report(const ContractReport& r, int recovery_bound) {
   CHECK(r.twin_mismatches == 0);
 }
 
+// The report of a joint-space controller (PAIF, BPC: step(state, sensors, goal)) on the stream `seed`.
+template <class Controller>
+ContractReport check_joint_controller(const Controller& controller, std::uint32_t seed) {
+  std::array<typename Controller::State, 2> state;
+  for (auto& st : state) controller.reset(st, JointSensors<double, 7>{});
+  return check_contract<double>(seed, 1'000'000, 0.001, false, [&](int copy, const Sample<double>& s) {
+    return controller.step(state[static_cast<std::size_t>(copy)], s.sensors, s.goal);
+  });
+}
+
 }  // namespace
 
 TEST_CASE("PAIF: the torque contract holds for 10^6 random inputs, and control resumes after every burst") {
-  using maif::kernel::Paif;
-  const Paif<double, 7> paif(maif::kernel::PaifParameters<double, 7>{}, panda_joint_limits<double>());
-  std::array<maif::kernel::PaifState<double, 7>, 2> state;
-  for (auto& st : state) paif.reset(st, JointSensors<double, 7>{});
-  const auto r = check_contract<double>(101u, 1'000'000, 0.001, false, [&](int copy, const Sample<double>& s) {
-    return paif.step(state[static_cast<std::size_t>(copy)], s.sensors, s.goal);
-  });
+  const maif::kernel::Paif<double, 7> paif(maif::kernel::PaifParameters<double, 7>{}, panda_joint_limits<double>());
   // Non-finite inputs never enter the state, so the first sane step runs the law again; finite
   // absurd values do enter it, and the integrator clamping keeps the action at the torque sent.
-  check_report(r, 1);
+  check_report(check_joint_controller(paif, 101u), 1);
 }
 
 TEST_CASE("BPC: the torque contract holds for 10^6 random inputs, and control resumes after every burst") {
-  using maif::kernel::Bpc;
-  const Bpc<double, 7> bpc(maif::kernel::libfranka_joint_impedance<double>(), panda_joint_limits<double>());
-  std::array<maif::kernel::BpcState<double, 7>, 2> state;
-  for (auto& st : state) bpc.reset(st, JointSensors<double, 7>{});
-  const auto r = check_contract<double>(102u, 1'000'000, 0.001, false, [&](int copy, const Sample<double>& s) {
-    return bpc.step(state[static_cast<std::size_t>(copy)], s.sensors, s.goal);
-  });
-  check_report(r, 1);
+  const maif::kernel::Bpc<double, 7> bpc(maif::kernel::libfranka_joint_impedance<double>(), panda_joint_limits<double>());
+  check_report(check_joint_controller(bpc, 102u), 1);
 }
 
 TEST_CASE("MAIF (fixture model, image every step): the torque contract holds for 10^6 random inputs") {
