@@ -33,8 +33,10 @@ endif()
 maif_random_model(TARGET maif_model_mvae128_random NAME mvae128_random ARCHITECTURE mvae128 SEED 20211)
 maif_random_model(TARGET maif_model_paper_random NAME paper_random ARCHITECTURE paper SEED 20212)
 
-# The shipped trained model, once data/weights/mvae128.safetensors exists (issue 5).
-if(EXISTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
+# The shipped trained model, once data/weights/mvae128.safetensors exists (issue 5). Not in the
+# sanitizer/fuzzer tree: none of its suites needs it, and its 10 MB generated source compiled with
+# ASan instrumentation was the largest single cost of that tree.
+if(EXISTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors AND NOT MAIF_SANITIZE AND NOT MAIF_FUZZ)
   maif_generate_model(TARGET maif_model_mvae128 NAME mvae128 WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
   maif_add_c_model(TARGET maif_c_mvae128 MODEL maif_model_mvae128 NAME mvae128)
 endif()
