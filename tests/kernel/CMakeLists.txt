@@ -8,7 +8,7 @@ target_link_libraries(maif_kernel_no_exceptions PUBLIC maif_kernel PRIVATE maif_
 
 maif_add_doctest(NAME kernel_tests
   SOURCES test_paif.cpp test_bpc.cpp test_torque_safety.cpp test_closed_loop.cpp test_no_exceptions_build.cpp
-          test_custom_scalar.cpp
+          test_custom_scalar.cpp test_fixed_point.cpp test_fixed_controllers.cpp
   LIBS maif_kernel maif_kernel_no_exceptions
   LABELS sanitize)
 

@@ -23,6 +23,11 @@
 // sent whenever the safety stage changed it, i.e. integrator clamping against wind-up. Inside the limits
 // the two are identical; the original ran without limits in Gazebo.
 //
+// Number formats (scalar_formats.hpp): dt is a StepConstant<T> and dt k_a is formed from it once, at
+// construction; the beliefs and the action are IntegratorScalar<T>, and so are the errors, rates and
+// increments that feed them (a sample outside that format's range is an overflow of the law). For float and double both are T (and the
+// arithmetic is the same as written above); for Q15.16 see q_formats.hpp.
+//
 // Use:
 //   Paif<double, 7> paif(PaifParameters<double, 7>{}, panda_joint_limits<double>());
 //   PaifState<double, 7> state;            // caller-owned, fixed size, no heap
@@ -33,6 +38,7 @@
 #include "maif/kernel/control_output.hpp"
 #include "maif/kernel/joint_limits.hpp"
 #include "maif/kernel/joint_types.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 #include "maif/kernel/torque_safety.hpp"
 
 namespace maif::kernel {
@@ -48,7 +54,7 @@ struct PaifParameters {
   JointVector<T, N> var_muprime = filled<T, N>(T(10));  // Sigma_mu', belief dynamics of mu'
   T k_mu = T(11.67);  // perception gain: gradient-descent rate of the beliefs on F
   T k_a = T(700);     // action gain: gradient-descent rate of u on F
-  T dt = T(0.001);    // Euler step h = control period, s
+  StepConstant<T> dt = StepConstant<T>(0.001);  // Euler step h = control period, s
   bool hold_action_at_limits = true;  // integrator clamping, see the header comment
 };
 
@@ -62,19 +68,23 @@ const char* parameters_error(const PaifParameters<T, N>& p) {
       if (!(x > T(0))) return "PAIF variances must be > 0";
     }
   }
-  const JointVector<T, 3> scalars = {p.k_mu, p.k_a, p.dt};
-  if (!all_finite(scalars)) return "PAIF k_mu, k_a and dt must be finite";
+  const JointVector<T, 2> gains = {p.k_mu, p.k_a};
+  const JointVector<StepConstant<T>, 2> step = {p.dt, multiply_as<StepConstant<T>>(p.dt, p.k_a)};
+  if (!all_finite(gains) || !all_finite(JointVector<StepConstant<T>, 1>{p.dt}))
+    return "PAIF k_mu, k_a and dt must be finite";
   if (!(p.k_mu > T(0)) || !(p.k_a > T(0))) return "PAIF gains k_mu and k_a must be > 0";
-  if (!(p.dt > T(0))) return "PAIF dt must be > 0";
+  if (!(p.dt > StepConstant<T>(0))) return "PAIF dt must be > 0";
+  if (!all_finite(step)) return "PAIF dt * k_a is outside the step-constant format's range";
   return nullptr;
 }
 
 template <class T, std::size_t N>
 struct PaifState {
-  JointVector<T, N> mu{};               // belief about the joint angles, rad
-  JointVector<T, N> mu_prime{};         // belief about the joint velocities, rad/s
-  JointVector<T, N> mu_double_prime{};  // belief about the joint accelerations, rad/s^2
-  JointVector<T, N> action{};           // integrated action u, N m
+  using Belief = IntegratorScalar<T>;
+  JointVector<Belief, N> mu{};               // belief about the joint angles, rad
+  JointVector<Belief, N> mu_prime{};         // belief about the joint velocities, rad/s
+  JointVector<Belief, N> mu_double_prime{};  // belief about the joint accelerations, rad/s^2
+  JointVector<Belief, N> action{};           // integrated action u, N m
   T free_energy = T(0);                 // F of the last step whose law ran
   SafetyState<T, N> safety{};
 };
@@ -96,10 +106,13 @@ class Paif {
   using Output = PaifOutput<T, N>;
   using Sensors = JointSensors<T, N>;
   using Vector = JointVector<T, N>;
+  using Belief = IntegratorScalar<T>;
 
   // `parameters` must pass parameters_error() and `limits` limits_error().
   constexpr Paif(const Parameters& parameters, const JointLimits<T, N>& limits)
-      : parameters_(parameters), safety_(limits, parameters.dt) {
+      : parameters_(parameters),
+        dt_k_a_(multiply_as<StepConstant<T>>(parameters.dt, parameters.k_a)),
+        safety_(limits, parameters.dt) {
     for (std::size_t i = 0; i < N; ++i) {
       p_q_[i] = T(1) / parameters.var_q[i];
       p_qdot_[i] = T(1) / parameters.var_qdot[i];
@@ -112,11 +125,15 @@ class Paif {
   // is not finite; the caller should then not start the loop.
   SafetyStatus reset(State& state, const Sensors& initial) const {
     SafetyStatus status{};
-    const bool finite = all_finite(initial);
-    state.mu = finite ? initial.q : filled<T, N>(T(0));
-    state.mu_prime = finite ? initial.qdot : filled<T, N>(T(0));
-    state.mu_double_prime = filled<T, N>(T(0));
-    state.action = filled<T, N>(T(0));
+    state.mu_double_prime = filled<Belief, N>(Belief(0));
+    for (std::size_t i = 0; i < N; ++i) {
+      state.mu[i] = Belief(initial.q[i]);
+      state.mu_prime[i] = Belief(initial.qdot[i]);
+    }
+    // A value outside the belief format's range counts as non-finite input too.
+    const bool finite = all_finite(initial) && all_finite(state.mu) && all_finite(state.mu_prime);
+    if (!finite) state.mu = state.mu_prime = filled<Belief, N>(Belief(0));
+    state.action = filled<Belief, N>(Belief(0));
     state.free_energy = T(0);
     safety_.reset(state.safety);
     status.non_finite_input = !finite;
@@ -132,41 +149,53 @@ class Paif {
       out.free_energy = state.free_energy;
       return out;
     }
-    const T dt = parameters_.dt;
+    const StepConstant<T> dt = parameters_.dt;
     const T k_mu = parameters_.k_mu;
-    const T k_a = parameters_.k_a;
-    Vector mu{};
-    Vector mu_prime{};
-    Vector mu_double_prime{};
-    Vector action{};
+    JointVector<Belief, N> mu{};
+    JointVector<Belief, N> mu_prime{};
+    JointVector<Belief, N> mu_double_prime{};
+    JointVector<Belief, N> action{};
     T free_energy = T(0);
     for (std::size_t i = 0; i < N; ++i) {
-      const T e_q = sensors.q[i] - state.mu[i];
-      const T e_qdot = sensors.qdot[i] - state.mu_prime[i];
-      const T e_mu = state.mu_prime[i] + state.mu[i] - goal[i];
-      const T e_muprime = state.mu_double_prime[i] + state.mu_prime[i];
-      free_energy += p_q_[i] * e_q * e_q + p_qdot_[i] * e_qdot * e_qdot + p_mu_[i] * e_mu * e_mu +
-                     p_muprime_[i] * e_muprime * e_muprime;
+      // The errors, rates and the action's increment are formed in the integrator format (a no-op in
+      // floating point): an error rounded to T before the gains multiply it would bias every step the
+      // same way, and the integrators would carry that bias; F is a report, formed in T.
+      const Belief q = Belief(sensors.q[i]);
+      const Belief qdot = Belief(sensors.qdot[i]);
+      const Belief e_q = q - state.mu[i];
+      const Belief e_qdot = qdot - state.mu_prime[i];
+      const Belief e_mu = state.mu_prime[i] + state.mu[i] - Belief(goal[i]);
+      const Belief e_muprime = state.mu_double_prime[i] + state.mu_prime[i];
+      const T f_q = T(e_q), f_qdot = T(e_qdot), f_mu = T(e_mu), f_muprime = T(e_muprime);
+      free_energy += p_q_[i] * f_q * f_q + p_qdot_[i] * f_qdot * f_qdot + p_mu_[i] * f_mu * f_mu +
+                     p_muprime_[i] * f_muprime * f_muprime;
 
-      const T mu_dot = state.mu_prime[i] - k_mu * (-p_q_[i] * e_q + p_mu_[i] * e_mu);
-      const T mu_prime_dot =
-          state.mu_double_prime[i] - k_mu * (-p_qdot_[i] * e_qdot + p_mu_[i] * e_mu + p_muprime_[i] * e_muprime);
-      const T mu_double_prime_dot = -k_mu * p_muprime_[i] * e_muprime;
-      mu[i] = state.mu[i] + dt * mu_dot;
-      mu_prime[i] = state.mu_prime[i] + dt * mu_prime_dot;
-      mu_double_prime[i] = state.mu_double_prime[i] + dt * mu_double_prime_dot;
+      const Belief mu_dot =
+          state.mu_prime[i] - multiply_as<Belief>(k_mu, -multiply_as<Belief>(p_q_[i], e_q) +
+                                                            multiply_as<Belief>(p_mu_[i], e_mu));
+      const Belief mu_prime_dot =
+          state.mu_double_prime[i] -
+          multiply_as<Belief>(k_mu, -multiply_as<Belief>(p_qdot_[i], e_qdot) + multiply_as<Belief>(p_mu_[i], e_mu) +
+                                        multiply_as<Belief>(p_muprime_[i], e_muprime));
+      const Belief mu_double_prime_dot = multiply_as<Belief>(-k_mu * p_muprime_[i], e_muprime);
+      mu[i] = state.mu[i] + multiply_as<Belief>(dt, mu_dot);
+      mu_prime[i] = state.mu_prime[i] + multiply_as<Belief>(dt, mu_prime_dot);
+      mu_double_prime[i] = state.mu_double_prime[i] + multiply_as<Belief>(dt, mu_double_prime_dot);
 
-      action[i] = state.action[i] -
-                  dt * k_a * (p_qdot_[i] * (sensors.qdot[i] - mu_prime[i]) + p_q_[i] * (sensors.q[i] - mu[i]));
+      action[i] = state.action[i] - multiply_as<Belief>(dt_k_a_, multiply_as<Belief>(p_qdot_[i], qdot - mu_prime[i]) +
+                                                                    multiply_as<Belief>(p_q_[i], q - mu[i]));
     }
     const JointVector<T, 1> energy = {free_energy};
-    if (!all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) || !all_finite(energy)) {
+    if (!all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) || !all_finite(action) ||
+        !all_finite(energy)) {
       // Overflow somewhere in the law: do not commit; hold the last safe torque.
       out.status = safety_.hold_after_bad_command(state.safety, out.torque);
       out.free_energy = state.free_energy;
       return out;
     }
-    out.status = safety_.limit(state.safety, action, out.torque);
+    Vector command{};
+    for (std::size_t i = 0; i < N; ++i) command[i] = T(action[i]);
+    out.status = safety_.limit(state.safety, command, out.torque);
     if (out.status.fault()) {
       out.free_energy = state.free_energy;
       return out;
@@ -174,7 +203,11 @@ class Paif {
     state.mu = mu;
     state.mu_prime = mu_prime;
     state.mu_double_prime = mu_double_prime;
-    state.action = parameters_.hold_action_at_limits ? out.torque : action;
+    if (parameters_.hold_action_at_limits) {
+      for (std::size_t i = 0; i < N; ++i) state.action[i] = Belief(out.torque[i]);
+    } else {
+      state.action = action;
+    }
     state.free_energy = free_energy;
     out.free_energy = free_energy;
     return out;
@@ -184,6 +217,7 @@ class Paif {
 
  private:
   Parameters parameters_;
+  StepConstant<T> dt_k_a_;  // dt k_a, formed once from dt in its own format
   Vector p_q_{};
   Vector p_qdot_{};
   Vector p_mu_{};

@@ -8,6 +8,8 @@
 //   3. a last clamp to +-tau_max_i, so that rounding in step 2 can never push the output past the bound.
 // Because tau[k-1] is itself within the bounds, the output always satisfies both limits.
 //
+// "Non-finite" is isfinite() of the scalar: NaN/Inf in floating point, the sticky overflow marker in
+// fixed point (fixed_point.hpp), so an overflow anywhere in a fixed-point law is a fault like NaN.
 // Non-finite values never reach the output: a NaN/Inf command, or a step whose inputs were non-finite
 // (the controller then skips its law), gives the previous step's torque again ("hold last safe torque",
 // zero right after reset) with a fault flag. Holding rather than zeroing keeps the arm where it is
@@ -19,6 +21,7 @@
 #include "maif/kernel/control_output.hpp"
 #include "maif/kernel/joint_limits.hpp"
 #include "maif/kernel/joint_types.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 
 namespace maif::kernel {
 
@@ -32,9 +35,10 @@ class TorqueSafety {
  public:
   using Vector = JointVector<T, N>;
 
-  // `limits` must pass limits_error(); dt > 0 is the control period in s.
-  constexpr TorqueSafety(const JointLimits<T, N>& limits, T dt) : tau_max_(limits.tau_max) {
-    for (std::size_t i = 0; i < N; ++i) max_step_[i] = limits.dtau_max[i] * dt;
+  // `limits` must pass limits_error(); dt > 0 is the control period in s. The per-step bound
+  // dtau_max dt is formed from dt in its own format and rounded once into T (scalar_formats.hpp).
+  constexpr TorqueSafety(const JointLimits<T, N>& limits, StepConstant<T> dt) : tau_max_(limits.tau_max) {
+    for (std::size_t i = 0; i < N; ++i) max_step_[i] = multiply_as<T>(limits.dtau_max[i], dt);
   }
 
   // The next step's rate limit is measured from zero torque.
