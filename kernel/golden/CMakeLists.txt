@@ -2,15 +2,24 @@
 # stdio only, no heap; also what the Cortex-M7 image under QEMU runs), the recorder and the
 # maif-golden tool (host). The replay is the C interface's code, which maif_c and maif_add_c_model
 # build pinned (-ffp-contract=off, no -march); these files hold no float arithmetic of their own.
-add_library(maif_golden_check STATIC golden_format.cpp golden_check.cpp)
+# maif_golden_fixed: the format's words and the fixed-point traces' replay (golden_fixed.hpp), integer
+# arithmetic only: it is all a core without an FPU links (tests/m3), and needs no pinned flags.
+add_library(maif_golden_fixed STATIC golden_format.cpp golden_fixed_check.cpp)
+target_include_directories(maif_golden_fixed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(maif_golden_fixed PUBLIC maif_kernel PRIVATE maif_warnings)
+target_compile_options(maif_golden_fixed PRIVATE -fno-exceptions -fno-rtti)
+if(MAIF_GOLDEN_FIXED_ONLY)
+  return()
+endif()
+add_library(maif_golden_check STATIC golden_check.cpp)
 target_include_directories(maif_golden_check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(maif_golden_check PUBLIC maif_c PRIVATE maif_warnings)
+target_link_libraries(maif_golden_check PUBLIC maif_c maif_golden_fixed PRIVATE maif_warnings)
 target_compile_options(maif_golden_check PRIVATE -fno-exceptions -fno-rtti -ffp-contract=off)
 
 if(CMAKE_CROSSCOMPILING OR NOT TARGET maif_c_fixture32)
   return()
 endif()
-add_library(maif_golden_tool STATIC golden_record.cpp golden_tool.cpp)
+add_library(maif_golden_tool STATIC golden_record.cpp golden_fixed_record.cpp golden_tool.cpp)
 target_link_libraries(maif_golden_tool PUBLIC maif_golden_check PRIVATE maif_warnings)
 target_compile_options(maif_golden_tool PRIVATE -ffp-contract=off)
 
@@ -28,6 +37,8 @@ set(golden_dir ${PROJECT_SOURCE_DIR}/data/golden)
 set(record_commands
   COMMAND maif-golden record paif --out ${golden_dir}/paif.golden
   COMMAND maif-golden record bpc --out ${golden_dir}/bpc.golden
+  COMMAND maif-golden record paif_q16 --out ${golden_dir}/paif_q16.golden
+  COMMAND maif-golden record bpc_q16 --out ${golden_dir}/bpc_q16.golden
   COMMAND maif-golden record maif_fixture32 --out ${golden_dir}/maif_fixture32.golden)
 if(TARGET maif_c_mvae128)
   list(APPEND record_commands COMMAND maif-golden record maif_mvae128 --out ${golden_dir}/maif_mvae128.golden)

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "golden_fixed.hpp"
 #include "golden_format.hpp"
 #include "golden_params.hpp"
 
@@ -119,6 +120,10 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     return finish();
   }
   if (!in.read(kind)) return truncated();
+  if (kind == static_cast<std::uint32_t>(Controller::paif_q16) || kind == static_cast<std::uint32_t>(Controller::bpc_q16)) {
+    std::fclose(f);  // the fixed-point traces replay through the C++ kernels (golden_fixed.hpp)
+    return check_fixed_file(path, timer);
+  }
   if (kind < 1 || kind > 3) {
     say(r, path, "unknown controller %lu", static_cast<unsigned long>(kind));
     return finish();
@@ -293,23 +298,8 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       return finish();
     }
   }
-  const std::uint32_t crc_before = in.crc();
-  std::uint32_t end = 0, crc = 0;
-  if (!in.read(end) || !in.read(crc)) return truncated();
-  // The CRC covers everything before the CRC word, the trailer magic included.
-  const unsigned char end_bytes[4] = {static_cast<unsigned char>(end), static_cast<unsigned char>(end >> 8),
-                                      static_cast<unsigned char>(end >> 16), static_cast<unsigned char>(end >> 24)};
-  if (end != trailer_magic) {
-    say(r, path, "no GEND trailer after %lu steps", static_cast<unsigned long>(steps));
-    return finish();
-  }
-  if (crc32_update(crc_before, end_bytes, 4) != crc) {
-    say(r, path, "CRC-32 mismatch: the file is corrupt");
-    return finish();
-  }
-  unsigned char extra = 0;
-  if (std::fread(&extra, 1, 1, f) == 1) {
-    say(r, path, "bytes after the trailer");
+  if (const char* bad_end = read_trailer(in, f)) {
+    say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
     return finish();
   }
   r.ok = true;

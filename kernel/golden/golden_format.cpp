@@ -48,4 +48,18 @@ void WordWriter::write(std::uint32_t w) {
   if (std::fwrite(b, 1, 4, file_) != 4) failed_ = true;
 }
 
+const char* read_trailer(WordReader& in, std::FILE* f) {
+  const std::uint32_t crc_before = in.crc();
+  std::uint32_t end = 0, crc = 0;
+  if (!in.read(end) || !in.read(crc)) return "truncated before the trailer";
+  if (end != trailer_magic) return "no GEND trailer";
+  // The CRC covers everything before the CRC word, the trailer magic included.
+  const unsigned char end_bytes[4] = {static_cast<unsigned char>(end), static_cast<unsigned char>(end >> 8),
+                                      static_cast<unsigned char>(end >> 16), static_cast<unsigned char>(end >> 24)};
+  if (crc32_update(crc_before, end_bytes, 4) != crc) return "CRC-32 mismatch: the file is corrupt";
+  unsigned char extra = 0;
+  if (std::fread(&extra, 1, 1, f) == 1) return "bytes after the trailer";
+  return nullptr;
+}
+
 }  // namespace maif::golden

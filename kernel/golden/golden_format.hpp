@@ -39,7 +39,8 @@ inline constexpr std::uint32_t magic_1 = 0x444c4f47u;  // "GOLD"
 inline constexpr std::uint32_t trailer_magic = 0x444e4547u;  // "GEND"
 inline constexpr std::size_t hash_words = 16;
 
-enum class Controller : std::uint32_t { paif = 1, bpc = 2, maif = 3 };
+// 4 and 5: the Q15.16 kernels, every real as its raw Q-format integer (golden_fixed.hpp).
+enum class Controller : std::uint32_t { paif = 1, bpc = 2, maif = 3, paif_q16 = 4, bpc_q16 = 5 };
 
 inline constexpr std::uint32_t flag_image = 1u, flag_new_frame = 2u, flag_goal_image = 4u, flag_new_goal_image = 8u;
 inline constexpr std::uint32_t known_flags = 15u;
@@ -79,6 +80,10 @@ class WordReader {
   std::size_t words_ = 0;
   bool failed_ = false;
 };
+
+// After the last step: the "GEND" word, the CRC-32 of every byte before the CRC word, and nothing
+// after it. nullptr when so, else a one-line reason.
+const char* read_trailer(WordReader& in, std::FILE* f);
 
 // Writes words to a FILE, little-endian, keeping the CRC.
 class WordWriter {

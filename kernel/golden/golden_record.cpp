@@ -8,38 +8,10 @@
 #include <vector>
 
 #include "golden_params.hpp"
+#include "golden_plant.hpp"
 
 namespace maif::golden {
 namespace {
-
-// splitmix64: a seeded stream with the same values on every platform.
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
-  double symmetric(double a) { return a * (2.0 * uniform() - 1.0); }
-};
-
-// The stand-in plant: joint i is an inertia under torque - load - damping * qdot, semi-implicit Euler
-// at dt / 10 (the loads are of the order of the Panda's gravity torques, below tau_max).
-struct Joints {
-  static constexpr std::array<double, 7> inertia = {0.8, 0.8, 0.5, 0.5, 0.1, 0.1, 0.05};
-  static constexpr std::array<double, 7> load = {10.0, -25.0, 4.0, 15.0, -2.0, 1.5, 0.5};
-  std::array<double, 7> q{0.0, -0.3, 0.0, -2.0, 0.0, 1.9, 0.8}, qdot{};
-  void advance(const float* tau, double dt) {
-    const double h = dt / 10;
-    for (int s = 0; s < 10; ++s)
-      for (std::size_t i = 0; i < 7; ++i) {
-        qdot[i] += h * (double(tau[i]) - load[i] - 1.0 * qdot[i]) / inertia[i];
-        q[i] += h * qdot[i];
-      }
-  }
-};
 
 void render(const std::array<double, 7>& q, std::uint32_t h, std::uint32_t w, Rng& rng, std::vector<float>& image) {
   const double cx = 0.5 + 0.3 * std::sin(q[0]), cy = 0.5 + 0.3 * std::sin(q[1] + 0.3), r = 0.12;
@@ -74,6 +46,14 @@ bool standard_options(const std::string& name, RecordOptions& o) {
     o.controller = Controller::bpc;
     o.steps = 1500;
     o.seed = 102;
+  } else if (name == "paif_q16") {
+    o.controller = Controller::paif_q16;
+    o.steps = 1500;
+    o.seed = 104;
+  } else if (name == "bpc_q16") {
+    o.controller = Controller::bpc_q16;
+    o.steps = 1500;
+    o.seed = 105;
   } else if (name == "maif_fixture32") {
     o.controller = Controller::maif;
     o.steps = 400;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "golden_check.hpp"
+#include "golden_fixed_record.hpp"
 #include "golden_record.hpp"
 
 namespace maif::golden {
@@ -13,7 +14,7 @@ namespace maif::golden {
 namespace {
 int usage(const char* program) {
   std::fprintf(stderr,
-               "usage: %s record paif|bpc|maif_fixture32|maif_mvae128 --out FILE\n"
+               "usage: %s record paif|bpc|paif_q16|bpc_q16|maif_fixture32|maif_mvae128 --out FILE\n"
                "       %s check FILE...\n",
                program, program);
   return 2;
@@ -55,7 +56,8 @@ int golden_main(int argc, const char* const* argv, const maif_model* const* mode
         return 1;
       }
     }
-    const std::string error = record_file(argv[4], o);
+    const bool fixed = o.controller == Controller::paif_q16 || o.controller == Controller::bpc_q16;
+    const std::string error = fixed ? record_fixed_file(argv[4], o) : record_file(argv[4], o);
     if (!error.empty()) {
       std::fprintf(stderr, "%s: error: %s\n", program, error.c_str());
       return 1;

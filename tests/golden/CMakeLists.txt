@@ -9,7 +9,16 @@ add_dependencies(golden_tests maif-golden)
 
 set(golden ${PROJECT_SOURCE_DIR}/data/golden)
 add_test(NAME golden_check COMMAND maif-golden check ${golden}/paif.golden ${golden}/bpc.golden
-                                   ${golden}/maif_fixture32.golden)
+                                   ${golden}/maif_fixture32.golden ${golden}/paif_q16.golden ${golden}/bpc_q16.golden)
+
+# The fixed-point traces replayed by a build at -O3 -march=native (its own copy of the replay and the
+# kernels): the same bits as the recording, which the Cortex-M3 image also replays (tests/m3).
+add_executable(maif_golden_fixed_native fixed_replay_main.cpp ${PROJECT_SOURCE_DIR}/kernel/golden/golden_format.cpp
+               ${PROJECT_SOURCE_DIR}/kernel/golden/golden_fixed_check.cpp)
+target_include_directories(maif_golden_fixed_native PRIVATE ${PROJECT_SOURCE_DIR}/kernel/golden)
+target_link_libraries(maif_golden_fixed_native PRIVATE maif_kernel maif_warnings)
+target_compile_options(maif_golden_fixed_native PRIVATE -O3 -march=native)
+add_test(NAME golden_fixed_native COMMAND maif_golden_fixed_native ${golden}/paif_q16.golden ${golden}/bpc_q16.golden)
 if(TARGET maif_c_mvae128)
   add_test(NAME golden_check_mvae128 COMMAND maif-golden check ${golden}/maif_mvae128.golden)
 endif()

@@ -1,0 +1,165 @@
+#include <cstdio>
+
+#include "golden_fixed.hpp"
+
+namespace maif::golden {
+namespace {
+
+template <class... A>
+void say(CheckResult& r, const char* path, const char* format, A... args) {
+  int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
+  if (n < 0 || static_cast<std::size_t>(n) >= sizeof r.message) n = 0;
+  std::snprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args...);
+}
+
+template <class QValue>
+bool read_q(WordReader& in, QValue& v) {
+  std::uint32_t w = 0;
+  if (!in.read(w)) return false;
+  v = QValue::from_raw(static_cast<typename QValue::storage_type>(w));
+  return true;
+}
+
+bool read_vector(WordReader& in, kernel::JointVector<Q, 7>& v) {
+  bool ok = true;
+  for (Q& x : v) ok = ok && read_q(in, x);
+  return ok;
+}
+
+template <class P>
+bool read_params(WordReader& in, P& p) {
+  bool ok = true;
+  visit_fixed_fields(p, [&](auto& q) { ok = ok && read_q(in, q); },
+                     [&](std::int32_t& v) {
+                       std::uint32_t w = 0;
+                       ok = ok && in.read(w);
+                       v = static_cast<std::int32_t>(w);
+                     });
+  return ok;
+}
+
+}  // namespace
+
+CheckResult check_fixed_file(const char* path, StepTimer* timer) {
+  CheckResult r;
+  if (timer) timer->count = 0;
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    say(r, path, "cannot open the golden file");
+    return r;
+  }
+  WordReader in(f);
+  auto finish = [&]() -> CheckResult {
+    std::fclose(f);
+    return r;
+  };
+  auto truncated = [&]() -> CheckResult {
+    say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
+    return finish();
+  };
+  std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
+  if (!in.read(m0) || !in.read(m1) || !in.read(version) || !in.read(kind)) return truncated();
+  if (m0 != magic_0 || m1 != magic_1) {
+    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
+    return finish();
+  }
+  if (version != format_version) {
+    say(r, path, "format version %lu, this build reads version %lu", static_cast<unsigned long>(version),
+        static_cast<unsigned long>(format_version));
+    return finish();
+  }
+  const bool paif = kind == static_cast<std::uint32_t>(Controller::paif_q16);
+  if (!paif && kind != static_cast<std::uint32_t>(Controller::bpc_q16)) {
+    say(r, path, "controller %lu is not a fixed-point one", static_cast<unsigned long>(kind));
+    return finish();
+  }
+  for (std::size_t i = 0; i < hash_words; ++i) {
+    std::uint32_t w = 0;
+    if (!in.read(w)) return truncated();
+  }
+  std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
+  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+  if (param_words != (paif ? paif_q16_param_words : bpc_q16_param_words) || image_size != 0 || warm_up != 0) {
+    say(r, path, "%lu parameter words, image size %lu: not this version's fixed-point layout",
+        static_cast<unsigned long>(param_words), static_cast<unsigned long>(image_size));
+    return finish();
+  }
+  kernel::PaifParameters<Q, 7> paif_params{};
+  kernel::BpcParameters<Q, 7> bpc_params{};
+  kernel::JointLimits<Q, 7> limits{};
+  bool ok = paif ? read_params(in, paif_params) : read_params(in, bpc_params);
+  visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
+  if (!ok) return truncated();
+  const char* refused = limits_error(limits);
+  if (!refused) refused = paif ? parameters_error(paif_params) : parameters_error(bpc_params);
+  if (refused) {
+    say(r, path, "the recorded parameters are refused: %s", refused);
+    return finish();
+  }
+  const FixedPaif paif_controller(paif_params, limits);
+  const FixedBpc bpc_controller(bpc_params, limits);
+  kernel::PaifState<Q, 7> paif_state{};
+  kernel::BpcState<Q, 7> bpc_state{};
+
+  kernel::JointSensors<Q, 7> sensors{};
+  if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot)) return truncated();
+  if (paif) {
+    paif_controller.reset(paif_state, sensors);
+  } else {
+    bpc_controller.reset(bpc_state, sensors);
+  }
+  std::uint32_t fault_steps = 0;
+  for (std::uint32_t k = 0; k < steps; ++k) {
+    kernel::JointVector<Q, 7> goal{}, want_torque{};
+    std::uint32_t flags = 0, want_fault = 0;
+    Q want_energy{};
+    if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_vector(in, goal) || !in.read(flags))
+      return truncated();
+    if (flags != 0) {
+      say(r, path, "step %lu: flags 0x%lx in a joint-space trace", static_cast<unsigned long>(k),
+          static_cast<unsigned long>(flags));
+      return finish();
+    }
+    if (!read_vector(in, want_torque) || !in.read(want_fault) || !read_q(in, want_energy)) return truncated();
+    const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
+    kernel::JointVector<Q, 7> torque{};
+    std::uint32_t fault = 0;
+    Q energy{};
+    if (paif) {
+      const auto out = paif_controller.step(paif_state, sensors, goal);
+      torque = out.torque;
+      fault = fixed_fault_word(out.status);
+      energy = out.free_energy;
+    } else {
+      const auto out = bpc_controller.step(bpc_state, sensors, goal);
+      torque = out.torque;
+      fault = fixed_fault_word(out.status);
+    }
+    if (timer && timer->now && timer->count < timer->capacity) timer->durations[timer->count++] = timer->now() - t0;
+    for (std::size_t i = 0; i < 7; ++i) {
+      if (torque[i].raw() != want_torque[i].raw()) {
+        say(r, path, "step %lu: torque[%u] recorded raw %ld, replayed %ld", static_cast<unsigned long>(k),
+            static_cast<unsigned>(i), static_cast<long>(want_torque[i].raw()), static_cast<long>(torque[i].raw()));
+        return finish();
+      }
+    }
+    if (fault != want_fault || energy.raw() != want_energy.raw()) {
+      say(r, path, "step %lu: fault 0x%lx / F raw %ld recorded, 0x%lx / %ld replayed", static_cast<unsigned long>(k),
+          static_cast<unsigned long>(want_fault), static_cast<long>(want_energy.raw()),
+          static_cast<unsigned long>(fault), static_cast<long>(energy.raw()));
+      return finish();
+    }
+    fault_steps += (fault & MAIF_FAULT_MASK) ? 1u : 0u;
+    r.steps = k + 1;
+  }
+  if (const char* bad_end = read_trailer(in, f)) {
+    say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
+    return finish();
+  }
+  r.ok = true;
+  say(r, path, "%s-Q16, %lu steps bit-exact (%lu fault steps)", paif ? "PAIF" : "BPC", static_cast<unsigned long>(steps),
+      static_cast<unsigned long>(fault_steps));
+  return finish();
+}
+
+}  // namespace maif::golden
