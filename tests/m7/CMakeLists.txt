@@ -4,19 +4,20 @@ if(NOT CMAKE_CROSSCOMPILING)
   message(FATAL_ERROR "tests/m7 is built with the arm-none-eabi toolchain file")
 endif()
 enable_language(C)
-add_executable(maif_m7_golden m7_golden_main.cpp startup.c)
+add_executable(maif_m7_golden m7_golden_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
 target_link_libraries(maif_m7_golden PRIVATE maif_golden_check maif_c_fixture32 maif_warnings)
 target_compile_definitions(maif_m7_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
+target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)
 target_link_options(maif_m7_golden PRIVATE --specs=rdimon.specs -nostartfiles
-                    -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_golden.map)
-set_target_properties(maif_m7_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an500.ld)
+                    -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_golden.map)
+set_target_properties(maif_m7_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)
 
 find_program(MAIF_QEMU_ARM qemu-system-arm)
 if(MAIF_QEMU_ARM)
   enable_testing()
   add_test(NAME m7_golden_qemu
-    COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:maif_m7_golden>
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/run_qemu.cmake)
+    COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:maif_m7_golden> -DMACHINE=mps2-an500
+            -DCPU=cortex-m7 "-DPASS=m7-golden: ALL PASSED" -P ${PROJECT_SOURCE_DIR}/tests/mps2/run_qemu.cmake)
 endif()
 
 add_test(NAME m7_kernel_symbols

@@ -3,45 +3,24 @@
 // equal the x86-64 recording. Runs under `qemu-system-arm -M mps2-an500 -semihosting -icount shift=0`;
 // the files are read from the host through semihosting. All memory is static.
 //
-// Also reports the instructions each controller step took (worst, p99, mean over the trace): SysTick
-// counts the CPU clock, and under -icount shift=0 QEMU's virtual clock advances one nanosecond per
-// instruction, so ticks are proportional to instructions; the ratio is calibrated at start on a loop
-// of known length. A measurement of QEMU's instruction count, not of a real M7's cycles (no caches,
+// Also reports the instructions each controller step took (worst, p99, mean over the trace), counted
+// as tests/mps2/systick.hpp describes: QEMU's instruction count, not a real M7's cycles (no caches,
 // no pipeline, no flash wait states), and never a pass/fail criterion.
 #include <cstdint>
 #include <cstdio>
 
 #include "golden_check.hpp"
 #include "maif/model/fixture32.h"
+#include "systick.hpp"
 
 namespace {
 
 alignas(16) unsigned char arena[1u << 20];
 std::uint32_t durations[4096];
 
-volatile std::uint32_t& syst_csr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E010u);
-volatile std::uint32_t& syst_rvr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E014u);
-volatile std::uint32_t& syst_cvr = *reinterpret_cast<volatile std::uint32_t*>(0xE000E018u);
-
-std::uint32_t last_value = 0xFFFFFFu, ticks = 0;
-
-// SysTick counts down from 0xFFFFFF; this extends it to a 32-bit up-counter (called at least once per
-// 2^24 ticks, which every step and every file read is well within).
-std::uint32_t now() {
-  const std::uint32_t v = syst_cvr & 0xFFFFFFu;
-  ticks += (last_value - v) & 0xFFFFFFu;
-  last_value = v;
-  return ticks;
-}
-
-// Instructions per SysTick tick: a loop of 2 instructions per iteration (subs, bne), timed.
+// Instructions per SysTick tick (tests/mps2/systick.hpp).
 double calibrate() {
-  constexpr std::uint32_t iterations = 1000000;
-  const std::uint32_t t0 = now();
-  std::uint32_t n = iterations;
-  __asm volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(n) : : "cc");
-  const std::uint32_t t1 = now();
-  return 2.0 * iterations / static_cast<double>(t1 - t0);
+  return static_cast<double>(maif::mps2::calibration_instructions) / static_cast<double>(maif::mps2::calibration_ticks());
 }
 
 void report(const char* name, std::size_t count, double per_tick) {
@@ -64,9 +43,7 @@ void report(const char* name, std::size_t count, double per_tick) {
 }  // namespace
 
 int main() {
-  syst_rvr = 0xFFFFFFu;
-  syst_cvr = 0;
-  syst_csr = 5u;  // enable, processor clock, no interrupt
+  maif::mps2::start_systick();
   const double per_tick = calibrate();
   std::printf("m7-icount: %.3f instructions per SysTick tick (calibrated)\n", per_tick);
 
@@ -83,7 +60,7 @@ int main() {
                         {MAIF_GOLDEN_DIR "/maif_fixture32.golden", "MAIF fixture32"}};
   int failed = 0;
   for (const File& file : files) {
-    maif::golden::StepTimer timer{now, durations, sizeof durations / sizeof durations[0], 0};
+    maif::golden::StepTimer timer{maif::mps2::now, durations, sizeof durations / sizeof durations[0], 0};
     const maif::golden::CheckResult r =
         maif::golden::check_file(file.path, models, 1, arena, sizeof arena, 0.0f, &timer);
     std::printf("m7-golden: %s %s\n", r.ok ? "pass" : "FAIL", r.message);

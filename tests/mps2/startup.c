@@ -1,5 +1,6 @@
-/* Start-up of the Cortex-M7 golden image (mps2-an500 under QEMU): the vector table, and a reset
- * handler that enables the FPU before any floating-point instruction can run, zeroes .bss, runs the
+/* Start-up of the golden images on QEMU's MPS2 boards (Cortex-M7 on mps2-an500, Cortex-M3 on
+ * mps2-an385): the vector table, and a reset handler that enables the FPU (on a core that has one)
+ * before any floating-point instruction can run, zeroes .bss, runs the
  * C++ constructors (there are none in the kernel; newlib's own), opens semihosting and calls main.
  * Nothing here touches a float register: with CPACR still clear, the first VFP instruction faults. */
 #include <stdint.h>
@@ -38,8 +39,10 @@ __attribute__((section(".vectors"), used)) static void (*const vectors[16])(void
 #define CPACR (*(volatile uint32_t*)0xE000ED88u)
 
 __attribute__((noreturn)) void Reset_Handler(void) {
+#if defined(__ARM_FP)
   CPACR |= 0xFu << 20; /* CP10 and CP11: full access */
   __asm volatile("dsb\n\tisb" ::: "memory");
+#endif
   for (uint32_t* p = __bss_start__; p < __bss_end__; ++p) *p = 0;
   initialise_monitor_handles();
   __libc_init_array();

@@ -1,4 +1,5 @@
-/* Linker script of the Cortex-M7 golden image on QEMU's mps2-an500 board: code and read-only data
+/* Linker script of the golden images on QEMU's mps2-an500 (Cortex-M7) and mps2-an385 (Cortex-M3)
+ * boards, which map their SSRAM alike: code and read-only data
  * in the 4 MB SSRAM at 0x0 (where the vector table must be at reset), data, bss, heap and stack in
  * the 4 MB SSRAM at 0x20000000. QEMU's ELF loader places .data directly at its RAM address, so the
  * start-up code only zeroes .bss (a flash part would also copy .data from its load address). */

@@ -1,0 +1,63 @@
+// The Cortex-M3 fixed-point golden check: a core without an FPU (soft-float ABI) replays the Q15.16
+// PAIF and BPC traces of data/golden through the same kernels and replay the x86-64 build recorded
+// them with (golden_fixed.hpp), and every output word must be equal. Runs under
+// `qemu-system-arm -M mps2-an385 -cpu cortex-m3 -semihosting -icount shift=0`; files through
+// semihosting; all memory static. The image links no floating point at all (tests/m3/check_no_float
+// .cmake inspects it), so the output is integer-only: instructions per step as QEMU counts them
+// (tests/mps2/systick.hpp), never a pass/fail criterion.
+#include <cstdint>
+#include <cstdio>
+
+#include "golden_fixed.hpp"
+#include "systick.hpp"
+
+namespace {
+
+std::uint32_t durations[4096];
+
+void report(const char* name, std::size_t count, std::uint32_t calibration_ticks) {
+  if (count == 0 || calibration_ticks == 0) return;
+  for (std::size_t i = 1; i < count; ++i) {  // insertion sort, no library call
+    const std::uint32_t v = durations[i];
+    std::size_t j = i;
+    for (; j > 0 && durations[j - 1] > v; --j) durations[j] = durations[j - 1];
+    durations[j] = v;
+  }
+  std::uint64_t sum = 0;
+  for (std::size_t i = 0; i < count; ++i) sum += durations[i];
+  auto instructions = [&](std::uint64_t t) {
+    return static_cast<unsigned long>(t * maif::mps2::calibration_instructions / calibration_ticks);
+  };
+  const std::size_t p99 = (count * 99 + 99) / 100 - 1;
+  std::printf("m3-icount: %-8s %5u steps: instructions per step worst %7lu  p99 %7lu  mean %7lu\n", name,
+              static_cast<unsigned>(count), instructions(durations[count - 1]), instructions(durations[p99]),
+              instructions(sum / count));
+}
+
+}  // namespace
+
+int main() {
+  maif::mps2::start_systick();
+  const std::uint32_t calibration = maif::mps2::calibration_ticks();
+  std::printf("m3-golden: controllers (RAM): PAIF-Q16 %u B + state %u B, BPC-Q16 %u B + state %u B\n",
+              static_cast<unsigned>(sizeof(maif::golden::FixedPaif)),
+              static_cast<unsigned>(sizeof(maif::kernel::PaifState<maif::golden::Q, 7>)),
+              static_cast<unsigned>(sizeof(maif::golden::FixedBpc)),
+              static_cast<unsigned>(sizeof(maif::kernel::BpcState<maif::golden::Q, 7>)));
+  struct File {
+    const char* path;
+    const char* name;
+  };
+  const File files[] = {{MAIF_GOLDEN_DIR "/paif_q16.golden", "PAIF-Q16"}, {MAIF_GOLDEN_DIR "/bpc_q16.golden", "BPC-Q16"}};
+  int failed = 0;
+  for (const File& file : files) {
+    maif::golden::StepTimer timer{maif::mps2::now, durations, sizeof durations / sizeof durations[0], 0};
+    const maif::golden::CheckResult r = maif::golden::check_fixed_file(file.path, &timer);
+    std::printf("m3-golden: %s %s\n", r.ok ? "pass" : "FAIL", r.message);
+    failed += r.ok ? 0 : 1;
+    if (r.ok) report(file.name, timer.count, calibration);
+  }
+  std::printf("m3-golden: %s (%d of %d files failed)\n", failed ? "FAILED" : "ALL PASSED", failed,
+              static_cast<int>(sizeof files / sizeof files[0]));
+  return failed ? 1 : 0;
+}
