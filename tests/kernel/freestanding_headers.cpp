@@ -7,6 +7,7 @@
 #include "maif/kernel/decoder.hpp"
 #include "maif/kernel/decoder_layers.hpp"
 #include "maif/kernel/encoder.hpp"
+#include "maif/kernel/fixed_point.hpp"
 #include "maif/kernel/joint_limits.hpp"
 #include "maif/kernel/joint_types.hpp"
 #include "maif/kernel/kernel.hpp"
@@ -15,6 +16,8 @@
 #include "maif/kernel/maif_parameters.hpp"
 #include "maif/kernel/model.hpp"
 #include "maif/kernel/paif.hpp"
+#include "maif/kernel/q_formats.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 #include "maif/kernel/torque_safety.hpp"
 #include "maif/maif.h"
 #include "maif/model/fixture32.hpp"
@@ -36,3 +39,5 @@
 
 // Instantiated, so that the templates' bodies are compiled too.
 template class maif::kernel::Maif<float, maif::model::fixture32>;
+template class maif::kernel::Paif<maif::kernel::Q15_16, 7>;
+template class maif::kernel::Bpc<maif::kernel::Q15_16, 7>;

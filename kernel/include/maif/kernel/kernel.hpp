@@ -20,6 +20,10 @@
 //   torque_safety.hpp   SafetyState, TorqueSafety: the shared safety stage and its contract
 //   paif.hpp            Paif: Pezzato's proprioceptive active-inference controller (+ free energy)
 //   bpc.hpp             Bpc: the Panda's built-in joint impedance law (libfranka gains)
+//   scalar_formats.hpp  StepConstant<T>, IntegratorScalar<T>, multiply_as: the formats besides T
+// and, for fixed point (not included here):
+//   fixed_point.hpp     Fixed<Storage, F>: the Q-format type (sticky overflow marker, sqrt/exp/tanh)
+//   q_formats.hpp       Q15_16, Q7_24, Q4_27 and the table of which quantity uses which
 // and, not included here because they need a generated model (maif-codegen) as their Model argument:
 //   layer_desc.hpp      the layer vocabulary (shared with the generated models and the trainer) and the
 //                       packed layout of a transposed convolution's weights
@@ -38,4 +42,5 @@
 #include "maif/kernel/joint_limits.hpp"
 #include "maif/kernel/joint_types.hpp"
 #include "maif/kernel/paif.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 #include "maif/kernel/torque_safety.hpp"
