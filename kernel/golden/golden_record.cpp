@@ -96,6 +96,7 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
     } else {
       maif_maif_tuned_params(o.model, &maif_params, 0.001f);
     }
+    if (o.maif_params) maif_params = *o.maif_params;
   }
   const float dt = o.controller == Controller::paif ? paif_params.dt
                    : o.controller == Controller::bpc ? bpc_params.dt

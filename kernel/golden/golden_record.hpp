@@ -22,6 +22,10 @@ struct RecordOptions {
   std::uint32_t frame_period = 20;    // MAIF: steps between camera frames
   std::uint32_t warm_up = 20;         // MAIF: warm-up iterations at reset
   std::uint64_t seed = 1;
+  // MAIF: the parameters to record with instead of the standard ones (the fixture's or the tuned
+  // set); the file stores them, so a check replays with them. Used to study settings, never for the
+  // committed traces.
+  const maif_maif_params* maif_params = nullptr;
 };
 
 // The options data/golden/ was recorded with, by file stem: paif, bpc, maif_fixture32, maif_mvae128.

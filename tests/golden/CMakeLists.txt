@@ -39,7 +39,7 @@ if(TARGET maif_c_mvae128)
   list(APPEND native_libs maif_c_mvae128_native maif_c_mvae128)
 endif()
 maif_add_doctest(NAME golden_native_fast_path_tests SOURCES test_native_fast_path.cpp
-  LIBS maif_golden_check ${native_libs})
+  LIBS maif_golden_tool ${native_libs})
 if(TARGET maif_c_mvae128)
   target_compile_definitions(golden_native_fast_path_tests PRIVATE MAIF_GOLDEN_HAS_MVAE128)
 endif()
