@@ -27,7 +27,6 @@ class StrictScalar {
   }
   friend constexpr bool operator<(StrictScalar a, StrictScalar b) { return a.v_ < b.v_; }
   friend constexpr bool operator>(StrictScalar a, StrictScalar b) { return a.v_ > b.v_; }
-  friend constexpr bool operator==(StrictScalar a, StrictScalar b) { return a.v_ == b.v_; }
   friend bool isfinite(StrictScalar a) { return std::isfinite(a.v_); }  // found by ADL in the kernels
 
  private:
