@@ -9,7 +9,6 @@
 #include "golden_params.hpp"
 
 namespace maif::golden {
-namespace {
 
 void say(CheckResult& r, const char* path, const char* format, ...) {
   int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
@@ -19,6 +18,8 @@ void say(CheckResult& r, const char* path, const char* format, ...) {
   std::vsnprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args);
   va_end(args);
 }
+
+namespace {
 
 // Carves aligned pieces off the caller's arena.
 struct Arena {

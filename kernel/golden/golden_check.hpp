@@ -16,6 +16,10 @@ struct CheckResult {
   char message[256] = {};      // one line: what failed, or a summary when ok
 };
 
+// Writes "PATH: " and the printf-formatted rest into r.message (truncated to fit); the float and the
+// fixed-point replays share it.
+void say(CheckResult& r, const char* path, const char* format, ...) __attribute__((format(printf, 3, 4)));
+
 // `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
 // for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).
 // Optional timing of each replayed step (the controller's step call only): now() is any monotonic

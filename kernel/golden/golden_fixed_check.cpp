@@ -5,13 +5,6 @@
 namespace maif::golden {
 namespace {
 
-template <class... A>
-void say(CheckResult& r, const char* path, const char* format, A... args) {
-  int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
-  if (n < 0 || static_cast<std::size_t>(n) >= sizeof r.message) n = 0;
-  std::snprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args...);
-}
-
 template <class QValue>
 bool read_q(WordReader& in, QValue& v) {
   std::uint32_t w = 0;

@@ -63,7 +63,6 @@ double max_abs_diff(const JointVector<double, 7>& a, const JointVector<double, 7
 
 const maif::kernel::Paif<double, 7> paif_d(maif::kernel::PaifParameters<double, 7>{}, panda_joint_limits<double>());
 const maif::kernel::Paif<Q, 7> paif_q(maif::kernel::PaifParameters<Q, 7>{}, panda_joint_limits<Q>());
-const maif::kernel::Bpc<double, 7> bpc_d(maif::kernel::libfranka_joint_impedance<double>(), panda_joint_limits<double>());
 const maif::kernel::Bpc<Q, 7> bpc_q(maif::kernel::libfranka_joint_impedance<Q>(), panda_joint_limits<Q>());
 
 }  // namespace
