@@ -15,9 +15,16 @@ if(CMAKE_CROSSCOMPILING)
 else()
   set(MAIF_KERNEL_MARCH "native" CACHE STRING "-march for maif_kernel_fast users (empty: none)")
 endif()
+# In the sanitizer/fuzzer tree the same vector paths are compiled (-march stays) at that tree's -O1:
+# clang's ASan at -O3 spent over 25 min on the layer tests' fixtures alone.
+if(MAIF_SANITIZE OR MAIF_FUZZ)
+  set(maif_fast_opt "")
+else()
+  set(maif_fast_opt -O3)
+endif()
 add_library(maif_kernel_fast INTERFACE)
 target_link_libraries(maif_kernel_fast INTERFACE maif_kernel)
-target_compile_options(maif_kernel_fast INTERFACE -O3 $<$<BOOL:${MAIF_KERNEL_MARCH}>:-march=${MAIF_KERNEL_MARCH}>)
+target_compile_options(maif_kernel_fast INTERFACE ${maif_fast_opt} $<$<BOOL:${MAIF_KERNEL_MARCH}>:-march=${MAIF_KERNEL_MARCH}>)
 
 # The C interface (include/maif/maif.h): maif_c holds PAIF, BPC and the MAIF dispatcher; each model's
 # part is a library of its own (maif_add_c_model, cmake/MaifModel.cmake). No exceptions, no RTTI, and
