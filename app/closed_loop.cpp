@@ -164,6 +164,8 @@ long ClosedLoop::run(const Episode& episode) {
         s.fault = controller_.step(dropout ? stale : plant_.sensors(), goals.goal(), vision(), tau);
         fresh_frame = false;
       }
+      if (faults.payload && !plant_.has_payload() && t >= faults.payload->start_s - 1e-9)
+        plant_.attach_payload(faults.payload->mass_kg);
       const bool tau_finite = tau.allFinite();
       const TorqueSaturation* sat = faults.torque_saturation ? &*faults.torque_saturation : nullptr;
       if (sat && t >= sat->start_s - 1e-9 && t < sat->start_s + sat->duration_s - 1e-9) {

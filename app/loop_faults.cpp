@@ -22,6 +22,12 @@ const char* loop_faults_error(const LoopFaults& f) {
       return "torque saturation needs a start time >= 0 s and a duration > 0 s";
     if (!(std::isfinite(s.scale) && s.scale >= 0.0 && s.scale <= 1.0)) return "the torque saturation scale must be in [0, 1]";
   }
+  if (f.payload) {
+    if (!valid_time(f.payload->start_s)) return "the payload needs a start time >= 0 s";
+    // 20 kg: past the Panda's 3 kg rating by far, still a finite load the plant can carry.
+    if (!(std::isfinite(f.payload->mass_kg) && f.payload->mass_kg > 0.0 && f.payload->mass_kg <= 20.0))
+      return "the payload mass must be in (0, 20] kg";
+  }
   return nullptr;
 }
 
@@ -36,6 +42,7 @@ std::string loop_faults_json(const LoopFaults& f) {
     j["torque_saturation"] = {{"start_s", f.torque_saturation->start_s},
                               {"duration_s", f.torque_saturation->duration_s},
                               {"scale", f.torque_saturation->scale}};
+  if (f.payload) j["payload"] = {{"start_s", f.payload->start_s}, {"mass_kg", f.payload->mass_kg}};
   return j.dump();
 }
 

@@ -56,7 +56,7 @@ struct SimFlags {
   std::string occlusion = "off";
   MaifOptions maif;
   std::string mode = "normal";
-  std::string fault_joint_dropout, fault_missed_periods, fault_torque_saturation;  // "" = off
+  std::string fault_joint_dropout, fault_missed_periods, fault_torque_saturation, fault_payload;  // "" = off
   std::optional<double> fault_camera_freeze_s;
   double fault_frame_delay_s = 0.0;
   bool q0_given = false;  // --q0 given explicitly: it replaces the tasks' home start pose
@@ -90,6 +90,11 @@ LoopFaults parse_faults(const SimFlags& f, bool camera_on) {
     faults.torque_saturation = TorqueSaturation{v[0], v[1], v[2]};
     if (const char* e = loop_faults_error(faults))
       throw std::invalid_argument(std::string("--fault-torque-saturation: ") + e);
+  }
+  if (!f.fault_payload.empty()) {
+    const Eigen::VectorXd v = parse_vector("--fault-payload", f.fault_payload, 2);
+    faults.payload = Payload{v[0], v[1]};
+    if (const char* e = loop_faults_error(faults)) throw std::invalid_argument(std::string("--fault-payload: ") + e);
   }
   if (f.fault_camera_freeze_s) {
     if (!camera_on) throw std::invalid_argument("--fault-camera-freeze needs the camera in the loop");
@@ -333,6 +338,9 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str();
   sim->add_option("--fault-torque-saturation", flags->fault_torque_saturation,
                   "Fault: 'START_S,DURATION_S,SCALE': the motors get at most SCALE x tau_max for DURATION_S");
+  sim->add_option("--fault-payload", flags->fault_payload,
+                  "Fault: 'START_S,KG': a payload of KG welded to the flange (at the hand's TCP) at START_S, "
+                  "unknown to the gravity compensation and the controller");
   // The defaults printed are the kernel's one MAIF tuning (kernel::MaifTuning).
   const kernel::MaifTuning<double> tuned;
   const auto dflt = [](double v) {

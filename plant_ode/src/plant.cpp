@@ -105,6 +105,7 @@ struct Plant::Impl {
   dThreadingImplementationID threading = nullptr;
   std::vector<dBodyID> bodies;
   std::vector<dJointID> hinges;
+  dBodyID payload = nullptr;  // attach_payload(), welded to bodies.back(); destroyed with the world
   Eigen::VectorXd q_ref, damping, armature, stiffness, rest, noise_q_sd, noise_qdot_sd, q_bias;
   Eigen::VectorXd angle_prev;  // last raw hinge angle (for unwrapping)
   Eigen::VectorXd q_rel;       // unwrapped hinge angle
@@ -156,6 +157,7 @@ struct Plant::Impl {
     threading = nullptr;
     bodies.clear();
     hinges.clear();
+    payload = nullptr;
   }
 
   void build(const Eigen::VectorXd& q0) {
@@ -353,9 +355,51 @@ const PlantState& Plant::state() const { return impl_->state; }
 const std::vector<Eigen::Isometry3d>& Plant::link_poses() const { return impl_->poses; }
 Eigen::Isometry3d Plant::flange_pose() const { return impl_->poses.back() * impl_->arm.flange_in_last; }
 
+void Plant::attach_payload(double mass_kg, double offset_m) {
+  if (!(std::isfinite(mass_kg) && mass_kg > 0.0)) throw std::invalid_argument("plant: payload mass must be finite and > 0 kg");
+  if (!std::isfinite(offset_m)) throw std::invalid_argument("plant: payload offset must be finite");
+  Impl& m = *impl_;
+  if (m.payload) throw std::logic_error("plant: a payload is already attached");
+  const Eigen::Isometry3d flange = flange_pose();
+  const Eigen::Vector3d at = flange * Eigen::Vector3d(0.0, 0.0, offset_m);
+  dBodyID body = dBodyCreate(m.world);
+  dMass mass;
+  dMassSetSphereTotal(&mass, mass_kg, 0.03);
+  dBodySetMass(body, &mass);
+  dBodySetGyroscopicMode(body, 0);  // as the links (build())
+  dBodySetPosition(body, at.x(), at.y(), at.z());
+  dMatrix3 r;
+  for (int a = 0; a < 3; ++a) {
+    for (int c = 0; c < 3; ++c) r[4 * a + c] = flange.linear()(a, c);
+    r[4 * a + 3] = 0.0;
+  }
+  dBodySetRotation(body, r);
+  dBodyID last = m.bodies.back();
+  dVector3 v;
+  dBodyGetPointVel(last, at.x(), at.y(), at.z(), v);
+  dBodySetLinearVel(body, v[0], v[1], v[2]);
+  const dReal* w = dBodyGetAngularVel(last);
+  dBodySetAngularVel(body, w[0], w[1], w[2]);
+  dJointID weld = dJointCreateFixed(m.world, nullptr);
+  dJointAttach(weld, body, last);
+  dJointSetFixed(weld);
+  m.payload = body;
+}
+
+bool Plant::has_payload() const { return impl_->payload != nullptr; }
+
+namespace {
+// The moving bodies whose energy counts: the links and, once attached, the payload.
+std::vector<dBodyID> energy_bodies(const std::vector<dBodyID>& links, dBodyID payload) {
+  std::vector<dBodyID> all = links;
+  if (payload) all.push_back(payload);
+  return all;
+}
+}  // namespace
+
 double Plant::kinetic_energy() const {
   double e = 0.0;
-  for (dBodyID b : impl_->bodies) {
+  for (dBodyID b : energy_bodies(impl_->bodies, impl_->payload)) {
     dMass m;
     dBodyGetMass(b, &m);
     const dReal* v = dBodyGetLinearVel(b);
@@ -376,7 +420,7 @@ double Plant::kinetic_energy() const {
 
 double Plant::potential_energy() const {
   double e = 0.0;
-  for (dBodyID b : impl_->bodies) {
+  for (dBodyID b : energy_bodies(impl_->bodies, impl_->payload)) {
     dMass m;
     dBodyGetMass(b, &m);
     const dReal* p = dBodyGetPosition(b);

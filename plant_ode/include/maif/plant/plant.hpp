@@ -101,6 +101,15 @@ class Plant {
   // step (from 0 and from the gravity compensation at q0 after reset()).
   const SensorReading& step(const Eigen::VectorXd& tau_user);
 
+  // Welds a payload of `mass_kg` (a solid sphere 3 cm in radius) to the last link, its centre
+  // `offset_m` beyond the flange along the flange's z axis (a grasped object sits at the Panda hand's
+  // TCP, 0.1034 m from the flange), moving with the flange at the moment it is attached. The robot's
+  // gravity compensation does not know about it (an unmodelled load). reset() removes it.
+  // Throws std::invalid_argument if the mass is not finite and > 0 or the offset is not finite, and
+  // std::logic_error if a payload is already attached.
+  void attach_payload(double mass_kg, double offset_m = 0.1034);
+  bool has_payload() const;
+
   const SensorReading& sensors() const;
   const PlantState& state() const;
 
@@ -108,7 +117,8 @@ class Plant {
   const std::vector<Eigen::Isometry3d>& link_poses() const;
   Eigen::Isometry3d flange_pose() const;
 
-  // Mechanical energy of the simulated bodies (kinetic from body twists, potential under `gravity`).
+  // Mechanical energy of the simulated bodies, the payload's included (kinetic from body twists,
+  // potential under `gravity`).
   double kinetic_energy() const;
   double potential_energy() const;
 
