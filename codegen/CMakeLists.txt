@@ -1,7 +1,7 @@
 # maif-codegen: safetensors weights -> one C++ header with the decoders' weights baked in (see
 # maif_codegen.cpp). maif-random-model: a seeded randomly initialised model file, the fixture that the
 # tests and benchmarks compile until trained weights exist.
-add_executable(maif-codegen maif_codegen.cpp)
+add_executable(maif-codegen maif_codegen.cpp quantize.cpp)
 target_link_libraries(maif-codegen PRIVATE maif_warnings maif_nets CLI11::CLI11)
 set_target_properties(maif-codegen PROPERTIES EXPORT_NAME codegen)
 
@@ -25,6 +25,11 @@ endfunction()
 # The small golden fixture (fixture32): generated from the weights file committed in data/golden/.
 maif_generate_model(TARGET maif_model_fixture32 NAME fixture32 WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
 maif_add_c_model(TARGET maif_c_fixture32 MODEL maif_model_fixture32 NAME fixture32)
+# Its integer forms (maif-codegen --quantize): the fixed-point decoders' and MAIF's test fixtures.
+maif_generate_model(TARGET maif_model_fixture32_q16 NAME fixture32_q16 QUANTIZE int16
+                    WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
+maif_generate_model(TARGET maif_model_fixture32_q8 NAME fixture32_q8 QUANTIZE int8
+                    WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
 if(MAIF_KERNEL_ONLY)
   return()
 endif()

@@ -1,4 +1,4 @@
-// maif-codegen --weights W.safetensors --out DIR [--name IDENT]
+// maif-codegen --weights W.safetensors --out DIR [--name IDENT] [--quantize int16|int8]
 //
 // Turns a trained MVAE into the whole model the MAIF controller runs, as C++ with the weights baked in
 // as read-only arrays (TFLite Micro's split): DIR/IDENT.hpp declares it, DIR/IDENT.cpp defines the
@@ -23,10 +23,17 @@
 // Values are printed as C hex-float literals (%a), which round-trip bit for bit. The header holds only
 // declarations and the small constants, so including it costs about a parse; the big arrays are
 // compiled once, in IDENT.cpp. IDENT defaults to the architecture name; it must be a C++ identifier.
+//
+// --quantize int16|int8 adds the integer form the fixed-point MAIF runs (quantize.hpp): per decoder
+// layer qweight[] (int16_t or int8_t, PyTorch layout), weight_shift[] (a power-of-two scale per output
+// channel), qbias[] with bias_fraction_bits, and for the model the pixel variances and their square
+// roots in Q1.30 (sigma_v_q30, sigma_v_sqrt_q30). The float arrays stay, so the model is still the
+// float kernel's (and the encoders, which run at start-up only, stay float).
 #include <CLI/CLI.hpp>
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +47,7 @@
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "maif/nets/sha256.hpp"
+#include "quantize.hpp"
 
 namespace {
 
@@ -71,6 +79,14 @@ std::string hex_float(float v) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%af", static_cast<double>(v));
   return buf;
+}
+
+template <class I>
+void define_int_array(std::ostream& c, const char* type, const std::string& qualified, const std::vector<I>& values) {
+  c << "alignas(64) const " << type << " " << qualified << "[" << values.size() << "] = {";
+  for (std::size_t i = 0; i < values.size(); ++i)
+    c << (i == 0 ? "" : ",") << (i % 16 == 0 ? "\n    " : " ") << static_cast<long long>(values[i]);
+  c << "};\n\n";
 }
 
 std::string shape3(const Shape3& s) {
@@ -125,8 +141,26 @@ std::string layer_desc_literal(const LayerDesc& l) {
 // One network: per layer a struct with its LayerDesc and its parameters, then the tuple alias. The
 // decoders' transposed convolutions also get their weights packed per output phase (layer_desc.hpp),
 // the layouts the kernel's fast path reads.
+// The integer members of a quantised decoder layer (quantize.hpp).
+void emit_quantized(std::ostream& h, std::ostream& c, const LayerDesc& l, const std::vector<float>& weight,
+                    const std::vector<float>& bias, const std::string& qualified, int bits) {
+  const maif::codegen::QuantizedLayer q = maif::codegen::quantize_layer(l, weight, bias, bits);
+  const char* type = bits == 16 ? "std::int16_t" : "std::int8_t";
+  h << "    // int" << bits << ": weight ~= qweight * 2^-weight_shift[output channel], bias ~= qbias * "
+    << "2^-bias_fraction_bits\n";
+  h << "    static constexpr int weight_bits = " << bits << ";\n";
+  h << "    static constexpr std::int8_t weight_shift[" << q.weight_shift.size() << "] = {";
+  for (std::size_t o = 0; o < q.weight_shift.size(); ++o) h << (o ? ", " : "") << q.weight_shift[o];
+  h << "};\n";
+  h << "    static constexpr int bias_fraction_bits = " << q.bias_fraction_bits << ";\n";
+  h << "    alignas(64) static const " << type << " qweight[" << q.qweight.size() << "];\n";
+  h << "    alignas(64) static const std::int32_t qbias[" << q.qbias.size() << "];\n";
+  define_int_array(c, type, qualified + "qweight", q.qweight);
+  define_int_array(c, "std::int32_t", qualified + "qbias", q.qbias);
+}
+
 void emit_network(std::ostream& h, std::ostream& c, const Input& in, const NetworkDesc& net, const std::string& ident,
-                  const char* alias, bool packed) {
+                  const char* alias, bool packed, int quantize_bits = 0) {
   std::vector<std::string> layer_structs;
   for (std::size_t i = 0; i < net.count; ++i) {
     const LayerDesc& l = net[i];
@@ -152,6 +186,7 @@ void emit_network(std::ostream& h, std::ostream& c, const Input& in, const Netwo
         define_array(c, qualified + "forward_weights", forward);
         define_array(c, qualified + "vjp_weights", vjp);
       }
+      if (quantize_bits) emit_quantized(h, c, l, weight, bias, qualified, quantize_bits);
     }
     h << "  };\n";
   }
@@ -170,7 +205,7 @@ struct Generated {
   std::string header, source;
 };
 
-Generated generate(const Input& in, const std::string& ident, const std::string& source_name) {
+Generated generate(const Input& in, const std::string& ident, const std::string& source_name, int quantize_bits) {
   const Architecture& a = in.model.model.arch;
   const Normalisation& s = in.model.normalisation;
   const std::string arch_name(a.name);
@@ -218,6 +253,14 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
   h << "  // sqrt(sigma_v) per pixel (IEEE float square roots, correctly rounded): the kernel's std-mask\n"
     << "  // pixel precision reads it from read-only data instead of computing a table at start-up.\n";
   declare_array(h, "  ", "sigma_v_sqrt", s.sigma_v.size());
+  if (quantize_bits) {
+    h << "  // --quantize int" << quantize_bits << ": sigma_v and sqrt(sigma_v) in Q1.30 (raw int32), the fixed-point\n"
+      << "  // kernel's pixel precisions (sqrt in double, correctly rounded, then rounded to nearest).\n"
+      << "  static constexpr int quantized_weight_bits = " << quantize_bits << ";\n"
+      << "  static constexpr int pixel_fraction_bits = 30;\n"
+      << "  alignas(64) static const std::int32_t sigma_v_q30[" << s.sigma_v.size() << "];\n"
+      << "  alignas(64) static const std::int32_t sigma_v_sqrt_q30[" << s.sigma_v.size() << "];\n";
+  }
   h << "\n";
   c << "// Generated by maif-codegen from " << source_name << ". Do not edit: regenerate.\n"
     << "// The values of the arrays that " << ident << ".hpp declares.\n"
@@ -226,8 +269,18 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
   std::vector<float> sigma_v_sqrt(s.sigma_v.size());
   for (std::size_t p = 0; p < s.sigma_v.size(); ++p) sigma_v_sqrt[p] = std::sqrt(s.sigma_v[p]);
   define_array(c, ident + "::sigma_v_sqrt", sigma_v_sqrt);
-  emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true);
-  emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true);
+  if (quantize_bits) {
+    std::vector<std::int32_t> var_q30(s.sigma_v.size()), sqrt_q30(s.sigma_v.size());
+    for (std::size_t p = 0; p < s.sigma_v.size(); ++p) {
+      if (!(s.sigma_v[p] >= 0 && s.sigma_v[p] <= 1)) throw std::runtime_error("--quantize: a pixel variance outside [0, 1]");
+      var_q30[p] = maif::codegen::to_q(s.sigma_v[p], 30, "a pixel variance");
+      sqrt_q30[p] = maif::codegen::to_q(std::sqrt(static_cast<double>(s.sigma_v[p])), 30, "a pixel standard deviation");
+    }
+    define_int_array(c, "std::int32_t", ident + "::sigma_v_q30", var_q30);
+    define_int_array(c, "std::int32_t", ident + "::sigma_v_sqrt_q30", sqrt_q30);
+  }
+  emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true, quantize_bits);
+  emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true, quantize_bits);
   emit_network(h, c, in, a.visual_encoder, ident, "visual_encoder", false);
   emit_network(h, c, in, a.proprio_encoder, ident, "proprio_encoder", false);
   h << "};\n\n}  // namespace maif::model\n";
@@ -265,6 +318,9 @@ int main(int argc, char** argv) {
   app.add_option("--weights", weights, "model file (.safetensors) written by maif train")->required();
   app.add_option("--out", out_dir, "output directory (the header is DIR/NAME.hpp)")->required();
   app.add_option("--name", ident, "C++ name of the model struct (default: the architecture name)");
+  std::string quantize;
+  app.add_option("--quantize", quantize, "also emit integer decoder weights (int16 or int8; quantize.hpp)")
+      ->check(CLI::IsMember({"int16", "int8"}));
   CLI11_PARSE(app, argc, argv);
   try {
     const Input in = read_input(weights);
@@ -273,7 +329,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "maif-codegen: --name '%s' is not a C++ identifier\n", ident.c_str());
       return 1;
     }
-    const Generated g = generate(in, ident, std::filesystem::path(weights).filename().string());
+    const int quantize_bits = quantize == "int16" ? 16 : quantize == "int8" ? 8 : 0;
+    const Generated g = generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits);
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) {

@@ -6,13 +6,14 @@
 #   MAIF_C_TARGET          the C interface's core library (maif_c / maif::c)
 #   MAIF_C_ABI_SOURCE_DIR  the directory holding maif_c_model.cpp and c_abi_common.hpp
 
-# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors)
+# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors [QUANTIZE int16|int8])
 # Regenerates <build>/generated/<ident>/maif/model/<ident>.{hpp,cpp} whenever the weights file or
 # maif-codegen changes, and defines the library `target`: the model's one object file (the .cpp holds
 # every weight) plus the include path through which a consumer includes "maif/model/<ident>.hpp"
 # (struct maif::model::<ident>, the MAIF kernel's Model argument). Link it; never compile the .cpp twice.
+# QUANTIZE adds the integer decoder weights of the fixed-point MAIF (maif-codegen --quantize).
 function(maif_generate_model)
-  cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS" "" ${ARGN})
+  cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS;QUANTIZE" "" ${ARGN})
   if(NOT M_TARGET OR NOT M_NAME OR NOT M_WEIGHTS)
     message(FATAL_ERROR "maif_generate_model needs TARGET, NAME and WEIGHTS")
   endif()
@@ -20,11 +21,16 @@ function(maif_generate_model)
     message(FATAL_ERROR "maif_generate_model: no maif-codegen (a cross build sets MAIF_CODEGEN_EXECUTABLE "
                         "to a host build's maif-codegen)")
   endif()
+  set(quantize_args "")
+  if(M_QUANTIZE)
+    set(quantize_args --quantize ${M_QUANTIZE})
+  endif()
   set(include_dir ${CMAKE_BINARY_DIR}/generated/${M_NAME})
   set(header ${include_dir}/maif/model/${M_NAME}.hpp)
   set(source ${include_dir}/maif/model/${M_NAME}.cpp)
   add_custom_command(OUTPUT ${header} ${source}
     COMMAND ${MAIF_CODEGEN} --weights ${M_WEIGHTS} --out ${include_dir}/maif/model --name ${M_NAME}
+            ${quantize_args}
     DEPENDS ${M_WEIGHTS} ${MAIF_CODEGEN}
     COMMENT "maif-codegen: ${M_NAME} from ${M_WEIGHTS}"
     VERBATIM)

@@ -17,6 +17,8 @@
 #include "maif/kernel/model.hpp"
 #include "maif/kernel/paif.hpp"
 #include "maif/kernel/q_formats.hpp"
+#include "maif/kernel/quantized_decoder.hpp"
+#include "maif/kernel/quantized_layers.hpp"
 #include "maif/kernel/scalar_formats.hpp"
 #include "maif/kernel/torque_safety.hpp"
 #include "maif/maif.h"

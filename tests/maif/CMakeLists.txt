@@ -36,3 +36,7 @@ endif()
 # The torque contract of PAIF, BPC and MAIF (fixture model) over 10^6 random, partly absurd inputs each.
 maif_add_doctest(NAME torque_contract_property_tests SOURCES test_torque_contract_property.cpp
   LIBS maif_kernel maif_nets_architecture)
+
+# The integer decoders (maif-codegen --quantize) against their float weights, on fixture32 as int16 and int8.
+maif_add_doctest(NAME maif_quantized_decoder_tests SOURCES test_quantized_decoder.cpp
+  LIBS maif_model_fixture32_q16 maif_model_fixture32_q8)
