@@ -13,6 +13,7 @@
 #include "maif/kernel/kernel.hpp"
 #include "maif/kernel/layer_desc.hpp"
 #include "maif/kernel/maif.hpp"
+#include "maif/kernel/maif_fixed.hpp"
 #include "maif/kernel/maif_parameters.hpp"
 #include "maif/kernel/model.hpp"
 #include "maif/kernel/paif.hpp"

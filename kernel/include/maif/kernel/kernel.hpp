@@ -33,6 +33,7 @@
 //   encoder.hpp         the start-up estimate of z with the model's encoders
 //   maif_parameters.hpp MaifParameters (the paper's defaults) and MaifTuning (the one tuned set)
 //   maif.hpp            Maif: the multimodal VAE active-inference controller (Algorithm 1)
+//   maif_fixed.hpp      Maif<Fixed, QuantizedModel>: the MAIF step entirely in integers
 //   quantized_layers.hpp one decoder layer in integers (maif-codegen --quantize int16|int8 weights)
 //   quantized_decoder.hpp a whole quantised decoder in integers, with its workspace
 // and the C interface over all three (maif/maif.h, C99; implemented in kernel/c_abi/, one library per

@@ -85,6 +85,7 @@
 #include "maif/kernel/joint_types.hpp"
 #include "maif/kernel/maif_parameters.hpp"
 #include "maif/kernel/model.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 #include "maif/kernel/torque_safety.hpp"
 
 namespace maif::kernel {
@@ -99,10 +100,12 @@ struct MaifGoal {
 template <class T, MaifModel Model>
 struct MaifState {
   static constexpr std::size_t N = Model::joint_count;
-  std::array<T, Model::latent_size> z{};  // the latent belief
-  JointVector<T, N> mu_prime{};           // rad/s
-  JointVector<T, N> mu_double_prime{};    // rad/s^2
-  JointVector<T, N> action{};             // integrated action u, N m
+  // The integrators are IntegratorScalar<T> (T itself for float and double; finer than T in fixed
+  // point, q_formats.hpp, so that small per-step increments do not round to zero).
+  std::array<IntegratorScalar<T>, Model::latent_size> z{};  // the latent belief
+  JointVector<IntegratorScalar<T>, N> mu_prime{};           // rad/s
+  JointVector<IntegratorScalar<T>, N> mu_double_prime{};    // rad/s^2
+  JointVector<IntegratorScalar<T>, N> action{};             // integrated action u, N m
   JointVector<T, N> visual_error{};       // d_v of the last camera frame, rad (0 unless k_a_v > 0)
   T free_energy = T(0);                   // F of the last committed step
   std::uint32_t step_count = 0;           // committed step() / imagine() calls since reset (wraps

@@ -5,6 +5,7 @@
 
 #include "maif/kernel/joint_types.hpp"
 #include "maif/kernel/model.hpp"
+#include "maif/kernel/scalar_formats.hpp"
 
 namespace maif::kernel {
 
@@ -36,19 +37,21 @@ constexpr JointVector<T, Model::joint_count> dataset_var_q() {
 
 // Defaults: the paper's values (Sec. IV-B) where it gives them, its code's otherwise; maif_tuned()
 // below is the set tuned for our network, loop rate and plant. Variances are per joint.
+// dt, k_v and var_v_min are StepConstant<T> (scalar_formats.hpp): small numbers that a fixed-point T
+// would round coarsely (the tuned k_v = 1e-4 is 6.55 LSB of Q15.16); for float and double that is T.
 template <class T, MaifModel Model>
 struct MaifParameters {
   static constexpr std::size_t N = Model::joint_count;
   // z update (eq. up_z)
   T k_q = T(0.6);       // weight of the joint terms (paper k_q)
-  T k_v = T(0.1);       // weight of the image terms (paper k_v); 0 = proprioception only
+  StepConstant<T> k_v = StepConstant<T>(0.1);  // weight of the image terms (paper k_v); 0 = proprioception only
   T z_rate = T(100);    // 1/s: z += dt z_rate zdot. 100/s = the paper code's unit step per iteration
                         // at its ~100 Hz loop
   JointVector<T, N> var_q = maif_detail::dataset_var_q<T, Model>();  // Sigma_q [rad^2]: the
                         // dataset's joint variances (Model::sigma_q; 0 replaced by 1), z update and action
   PixelWeighting pixel_weighting = PixelWeighting::std_mask;
   T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
-  T var_v_min = T(0.001);           // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
+  StepConstant<T> var_v_min = StepConstant<T>(0.001);  // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
   int visual_period = 1;            // image terms on every visual_period-th step (maif.hpp)
   T k_a_v = T(0);                   // visual action weight (maif.hpp); 0 = the paper's action law
   // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
@@ -58,7 +61,7 @@ struct MaifParameters {
   T k_mu = T(11.67);  // belief gain (paper)
   // action
   T k_a = T(900);     // action gain (paper)
-  T dt = T(0.001);    // control period, s
+  StepConstant<T> dt = StepConstant<T>(0.001);  // control period, s
   bool hold_action_at_limits = true;  // integrator clamping, as PAIF
 };
 
@@ -72,16 +75,17 @@ const char* parameters_error(const MaifParameters<T, Model>& p) {
     for (const T& x : *v)
       if (!(x > T(0))) return "MAIF variances must be > 0";
   }
-  const JointVector<T, 9> scalars = {p.k_q, p.k_v, p.z_rate, p.visual_mask_scale, p.var_v_min, p.k_mu, p.k_a, p.dt,
-                                     p.k_a_v};
-  if (!all_finite(scalars)) return "MAIF gains, rates and dt must be finite";
-  if (p.k_q < T(0) || p.k_v < T(0)) return "MAIF weights k_q and k_v must be >= 0";
+  using C = StepConstant<T>;
+  const JointVector<T, 6> scalars = {p.k_q, p.z_rate, p.visual_mask_scale, p.k_mu, p.k_a, p.k_a_v};
+  const JointVector<C, 3> small = {p.k_v, p.var_v_min, p.dt};
+  if (!all_finite(scalars) || !all_finite(small)) return "MAIF gains, rates and dt must be finite";
+  if (p.k_q < T(0) || p.k_v < C(0)) return "MAIF weights k_q and k_v must be >= 0";
   if (p.k_a_v < T(0)) return "MAIF visual action weight k_a_v must be >= 0";
   if (!(p.z_rate > T(0))) return "MAIF z_rate must be > 0";
-  if (!(p.visual_mask_scale > T(0)) || !(p.var_v_min > T(0)))
+  if (!(p.visual_mask_scale > T(0)) || !(p.var_v_min > C(0)))
     return "MAIF visual_mask_scale and var_v_min must be > 0";
   if (!(p.k_mu > T(0)) || !(p.k_a > T(0))) return "MAIF gains k_mu and k_a must be > 0";
-  if (!(p.dt > T(0))) return "MAIF dt must be > 0";
+  if (!(p.dt > C(0))) return "MAIF dt must be > 0";
   if (p.visual_period < 1) return "MAIF visual_period must be >= 1";
   return nullptr;
 }

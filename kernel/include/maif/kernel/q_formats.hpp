@@ -22,7 +22,23 @@
 // once. A value outside its format's range is the sticky overflow marker (fixed_point.hpp), which the
 // safety stage treats as IEEE treats NaN: the step is not committed and the last torque is held.
 //
-// Image intensities, the latent z and pixel precisions (MAIF) have no fixed-point format yet.
+//
+// MAIF (maif_fixed.hpp), with a model quantised by maif-codegen --quantize:
+//   quantity                                    range needed            format  T-role           LSB
+//   image intensities (camera, goal, g_v(z)),   [0, 1]; |g_q| < ~4      Q15.16  T                1.5e-5
+//     decoder activations, normalised joints
+//   latent z (the decoders' input)              |z| < ~10               Q7.24   IntegratorScalar 6.0e-8
+//   decoder cotangents (VJP), gains factored    |c| < ~10 (joints),     Q7.24   DecoderCotangent 6.0e-8
+//     out: q_std P_q e, w^ e                    <= 2 (pixels)
+//   pixel weights w^ = sqrt(Sigma_v) or         [0, 1]                  Q1.30   (model data)     9.3e-10
+//     var_v_min / max(Sigma_v, var_v_min)
+//   k_v (1e-4 tuned), var_v_min, dt, z gains    |x| < 16                Q4.27   StepConstant     7.5e-9
+//     dt z_rate k_q, dt z_rate k_v / c
+// Why: z integrates dt z_rate zdot and must not freeze short of the belief's target (as the PAIF
+// beliefs); the cotangent a joint error of 1e-4 rad gives (q_std P_q e ~ 5e-5) is 3 LSB of Q15.16 but
+// 830 of Q7.24, and the VJP scales it further down layer by layer, so the gains (k_q = 0.6, k_v / c
+// ~ 7e-3) are applied after it (the VJP is linear). The decoders' weights are int16 or int8 with a
+// power-of-two scale per output channel (codegen/quantize.hpp), their sums 64-bit.
 #include <cstdint>
 
 #include "maif/kernel/fixed_point.hpp"
@@ -38,6 +54,7 @@ template <>
 struct ScalarFormats<Q15_16> {
   using StepConstant = Q4_27;
   using Integrator = Q7_24;
+  using DecoderCotangent = Q7_24;
 };
 
 }  // namespace maif::kernel

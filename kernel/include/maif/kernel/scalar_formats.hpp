@@ -10,8 +10,10 @@
 //   IntegratorScalar<T>  states that integrate small per-step increments (PAIF's beliefs, BPC's goal
 //                        filter): finer than T so that an increment dt x rate below T's LSB does not
 //                        round to zero and freeze the integrator short of its goal.
+//   DecoderCotangent<T>  the cotangents of the integer decoders' VJP (maif_fixed.hpp): a format
+//                        finer than T for the small joint and pixel errors the VJP carries.
 //
-// A specialisation of ScalarFormats<T> names the two types; multiply_as<R>(a, b) is the product a * b
+// A specialisation of ScalarFormats<T> names the three types; multiply_as<R>(a, b) is the product a * b
 // delivered in R (for fixed point: one 64-bit product, rounded once).
 #include <type_traits>
 
@@ -21,12 +23,15 @@ template <class T>
 struct ScalarFormats {
   using StepConstant = T;
   using Integrator = T;
+  using DecoderCotangent = T;
 };
 
 template <class T>
 using StepConstant = typename ScalarFormats<T>::StepConstant;
 template <class T>
 using IntegratorScalar = typename ScalarFormats<T>::Integrator;
+template <class T>
+using DecoderCotangent = typename ScalarFormats<T>::DecoderCotangent;
 
 // The generic product; Fixed has its own overload (fixed_point.hpp).
 template <class R, class A, class B>

@@ -1,0 +1,394 @@
+#pragma once
+// MAIF in fixed point: Maif<Fixed<S, F>, Model> for a model quantised by `maif-codegen --quantize`
+// (QuantizedMaifModel), the step of maif.hpp entirely in integers: the decoders run in
+// quantized_decoder.hpp's integer passes, the law in the Q formats of q_formats.hpp. The same law as
+// maif.hpp (read its header for the equations); what differs is where each number lives:
+//   latent z                      IntegratorScalar<T> (Q7.24), the decoders' input
+//   decoder activations, outputs  T (Q15.16): the predicted image and the normalised joints
+//   decoder cotangents            DecoderCotangent<T> (Q7.24); the VJP is linear, so the gains are
+//                                 applied after it, to dz, not to the cotangent (a cotangent
+//                                 k_q q_std P_q e ~ 3e-4 rad is 20 LSB of Q15.16 and loses its
+//                                 precision in the first layer):
+//                                   joints  c_q = q_std P_q e                     then k_q
+//                                   image   c_v = w^ e, w^ = w_p c <= 1           then k_v / c
+//                                 with c = visual_mask_scale (std mask: w^ = sqrt(Sigma_v,p)) or
+//                                 var_v_min (inverse variance: w^ = var_v_min / max(Sigma_v,p, var_v_min)),
+//                                 w^ in Q1.30 from the model's sigma_v_sqrt_q30 / sigma_v_q30
+//   z step gains                  dt z_rate k_q and dt z_rate k_v / c, StepConstant<T> (Q4.27),
+//                                 formed once at construction
+//   beliefs mu', mu'', action u   IntegratorScalar<T>, as PAIF's (paif.hpp); dt k_a, dt k_mu P_mu'
+//                                 StepConstant<T>
+//   errors in F, F itself         T
+// Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error) and the
+// start-up encoders (the caller computes z0 on the host or in float and passes it as T).
+// Output::predicted_image is nullptr (the workspace holds raw words); predicted_pixel() reads one.
+// An overflow anywhere (a decoder sum, a Q-format operation) is the overflow marker, which the
+// safety stage reads as non-finite: the step is not committed and the last safe torque is held.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "maif/kernel/fixed_point.hpp"
+#include "maif/kernel/maif.hpp"
+#include "maif/kernel/q_formats.hpp"
+#include "maif/kernel/quantized_decoder.hpp"
+
+namespace maif::kernel {
+
+template <class M>
+concept QuantizedMaifModel = MaifModel<M> && QuantizedDecoderLayers<typename M::visual_decoder> &&
+                             QuantizedDecoderLayers<typename M::proprio_decoder> && requires {
+  { M::sigma_v_q30[0] } -> std::convertible_to<std::int32_t>;
+  { M::sigma_v_sqrt_q30[0] } -> std::convertible_to<std::int32_t>;
+  requires M::pixel_fraction_bits == 30;
+  requires model_detail::extent_of(M::sigma_v_q30) == M::image_size;
+  requires model_detail::extent_of(M::sigma_v_sqrt_q30) == M::image_size;
+};
+
+namespace maif_fixed_detail {
+template <class T, std::size_t N>
+constexpr std::array<T, N> from_floats(const float (&v)[N]) {
+  std::array<T, N> out{};
+  for (std::size_t j = 0; j < N; ++j) out[j] = T(v[j]);
+  return out;
+}
+}  // namespace maif_fixed_detail
+
+template <class S, int F, QuantizedMaifModel Model>
+struct MaifWorkspace<Fixed<S, F>, Model> {
+  QuantizedDecoderWorkspace<typename Model::visual_decoder> visual;
+  QuantizedDecoderWorkspace<typename Model::proprio_decoder> proprio;
+  std::array<std::int32_t, Model::latent_size> dz_visual{}, dz_proprio{};  // raw DecoderCotangent words
+};
+
+// nullptr when the parameters suit the fixed-point MAIF, else a one-line reason (parameters_error()
+// and what only the fixed-point step needs).
+template <class S, int F, QuantizedMaifModel Model>
+const char* fixed_parameters_error(const MaifParameters<Fixed<S, F>, Model>& p) {
+  if (const char* e = parameters_error(p)) return e;
+  if (p.k_a_v > Fixed<S, F>(0)) return "the fixed-point MAIF has no visual action (k_a_v must be 0)";
+  return nullptr;
+}
+
+// A float parameter set in the fixed-point formats (host side: float conversions, each rounded to
+// nearest once; never called by the fixed-point step).
+template <class Q, MaifModel Model>
+  requires is_fixed_v<Q>
+MaifParameters<Q, Model> fixed_parameters(const MaifParameters<float, Model>& f) {
+  MaifParameters<Q, Model> p;
+  using C = StepConstant<Q>;
+  p.k_q = Q(f.k_q);
+  p.k_v = C(f.k_v);
+  p.z_rate = Q(f.z_rate);
+  for (std::size_t j = 0; j < Model::joint_count; ++j) {
+    p.var_q[j] = Q(f.var_q[j]);
+    p.var_qdot[j] = Q(f.var_qdot[j]);
+    p.var_mu[j] = Q(f.var_mu[j]);
+    p.var_muprime[j] = Q(f.var_muprime[j]);
+  }
+  p.pixel_weighting = f.pixel_weighting;
+  p.visual_mask_scale = Q(f.visual_mask_scale);
+  p.var_v_min = C(f.var_v_min);
+  p.visual_period = f.visual_period;
+  p.k_a_v = Q(f.k_a_v);
+  p.k_mu = Q(f.k_mu);
+  p.k_a = Q(f.k_a);
+  p.dt = C(f.dt);
+  p.hold_action_at_limits = f.hold_action_at_limits;
+  return p;
+}
+
+template <class S, int F, QuantizedMaifModel Model, DecoderPath Path>
+class Maif<Fixed<S, F>, Model, Path> {
+ public:
+  using T = Fixed<S, F>;
+  static constexpr std::size_t N = Model::joint_count;
+  static constexpr std::size_t latent_size = Model::latent_size;
+  static constexpr std::size_t image_size = Model::image_size;
+  using Parameters = MaifParameters<T, Model>;
+  using State = MaifState<T, Model>;
+  using Workspace = MaifWorkspace<T, Model>;
+  using Output = MaifOutput<T, Model>;
+  using Goal = MaifGoal<T, N>;
+  using Sensors = JointSensors<T, N>;
+  using Vector = JointVector<T, N>;
+  using Belief = IntegratorScalar<T>;   // z, mu', mu'', u
+  using Step = StepConstant<T>;         // dt and the gains formed from it
+  using Cotangent = DecoderCotangent<T>;
+  using PixelWeight = Fixed<std::int32_t, Model::pixel_fraction_bits>;
+  static constexpr int z_bits = Belief::fraction_bits, activation_bits = T::fraction_bits;
+
+  static_assert(DecoderShape<typename Model::proprio_decoder>::output_size == N, "joint decoder output");
+  static_assert(DecoderShape<typename Model::visual_decoder>::output_size == image_size, "image decoder output");
+  static_assert(DecoderShape<typename Model::visual_decoder>::input_size == latent_size, "latent size");
+  static_assert(DecoderShape<typename Model::proprio_decoder>::input_size == latent_size, "latent size");
+  static_assert(image_size <= 32767, "image_size must be a T for the mean image error");
+
+  // `parameters` must pass fixed_parameters_error() and `limits` limits_error().
+  constexpr Maif(const Parameters& parameters, const JointLimits<T, N>& limits)
+      : parameters_(parameters), safety_(limits, parameters.dt) {
+    const bool std_mask = parameters.pixel_weighting == PixelWeighting::std_mask;
+    const Step c = std_mask ? Step(parameters.visual_mask_scale) : parameters.var_v_min;
+    const Step dt_z_rate = multiply_as<Step>(parameters.dt, parameters.z_rate);
+    z_gain_q_ = multiply_as<Step>(dt_z_rate, parameters.k_q);
+    z_gain_v_ = multiply_as<Step>(dt_z_rate, parameters.k_v) / c;
+    pixel_energy_scale_ = T(1) / T(c);
+    var_v_min_ = PixelWeight(parameters.var_v_min);
+    dt_k_a_ = multiply_as<Step>(parameters.dt, parameters.k_a);
+    const Step dt_k_mu = multiply_as<Step>(parameters.dt, parameters.k_mu);
+    for (std::size_t i = 0; i < N; ++i) {
+      p_q_[i] = T(1) / parameters.var_q[i];
+      p_qdot_[i] = T(1) / parameters.var_qdot[i];
+      p_mu_[i] = T(1) / parameters.var_mu[i];
+      p_muprime_[i] = T(1) / parameters.var_muprime[i];
+      q_std_p_q_[i] = q_std_[i] * p_q_[i];
+      dt_k_mu_p_muprime_[i] = multiply_as<Step>(dt_k_mu, p_muprime_[i]);
+    }
+  }
+
+  // Whether the constants formed at construction fit their formats (else every step would fault).
+  bool constants_finite() const {
+    const JointVector<Step, 4> step = {z_gain_q_, z_gain_v_, dt_k_a_, parameters_.dt};
+    return all_finite(step) && all_finite(p_q_) && all_finite(q_std_p_q_) && all_finite(dt_k_mu_p_muprime_) &&
+           isfinite(pixel_energy_scale_) && isfinite(var_v_min_);
+  }
+
+  SafetyStatus reset(State& state, const T* z0, const Sensors& initial) const {
+    bool finite = all_finite(initial);
+    for (std::size_t i = 0; i < latent_size; ++i) {
+      state.z[i] = Belief(z0[i]);
+      finite = finite && isfinite(state.z[i]);
+    }
+    for (std::size_t j = 0; j < N; ++j) {
+      state.mu_prime[j] = Belief(initial.qdot[j]);
+      finite = finite && isfinite(state.mu_prime[j]);
+    }
+    if (!finite) {
+      state.z = {};
+      state.mu_prime = {};
+    }
+    state.mu_double_prime = {};
+    state.action = {};
+    state.visual_error = {};
+    state.free_energy = T(0);
+    state.step_count = 0;
+    state.visual_phase = 0;
+    safety_.reset(state.safety);
+    SafetyStatus status{};
+    status.non_finite_input = !finite;
+    return status;
+  }
+
+  SafetyStatus warm_up(State& state, Workspace& ws, const Sensors& sensors, const T* image, int iterations) const {
+    for (int i = 0; i < iterations; ++i) {
+      const Output out = update(state, ws, &sensors, image, nullptr, true, false);
+      if (out.status.fault()) return out.status;
+    }
+    return SafetyStatus{};
+  }
+
+  Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal,
+              bool new_frame = true) const {
+    (void)new_frame;  // only the visual action distinguishes (not in fixed point)
+    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true);
+    if (!out.status.fault()) advance(state);
+    return out;
+  }
+
+  Output imagine(State& state, Workspace& ws, const Goal& goal) const {
+    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false);
+    if (!out.status.fault()) advance(state);
+    return out;
+  }
+
+  // g_q(z) in rad (the marker if the decoder overflowed).
+  Vector decode_joints(const State& state, Workspace& ws) const {
+    Vector mu{};
+    if (!forward(state, ws.proprio)) return filled<T, N>(T::overflow());
+    for (std::size_t j = 0; j < N; ++j) mu[j] = joint(ws, j);
+    return mu;
+  }
+
+  // Pixel p of g_v(z) from the last visual step.
+  static T predicted_pixel(const Workspace& ws, std::size_t p) { return T::from_raw(ws.visual.output()[p]); }
+
+  constexpr const Parameters& parameters() const { return parameters_; }
+
+  static constexpr std::uint64_t multiply_adds(bool visual_step) {
+    return 2 * (DecoderShape<typename Model::proprio_decoder>::multiply_adds +
+                (visual_step ? DecoderShape<typename Model::visual_decoder>::multiply_adds : 0));
+  }
+
+ private:
+  // Formed at compile time from the model's constexpr statistics: no float conversion at run time.
+  static constexpr std::array<T, N> q_mean_ = maif_fixed_detail::from_floats<T>(Model::q_mean);
+  static constexpr std::array<T, N> q_std_ = maif_fixed_detail::from_floats<T>(Model::q_std);
+
+  void advance(State& state) const {
+    ++state.step_count;
+    const auto period = static_cast<std::uint32_t>(parameters_.visual_period);
+    state.visual_phase = state.visual_phase + 1 >= period ? 0 : state.visual_phase + 1;
+  }
+
+  template <class Decoder>
+  static bool forward(const State& state, Decoder& ws) {
+    std::array<std::int32_t, latent_size> z{};
+    for (std::size_t i = 0; i < latent_size; ++i) z[i] = state.z[i].raw();
+    return quantized_decoder_forward<z_bits, activation_bits>(z.data(), ws);
+  }
+
+  T joint(const Workspace& ws, std::size_t j) const {
+    return q_mean_[j] + q_std_[j] * T::from_raw(ws.proprio.output()[j]);
+  }
+
+  // w^_p = w_p c in Q1.30 (the header comment).
+  PixelWeight pixel_weight(std::size_t p) const {
+    if (parameters_.pixel_weighting == PixelWeighting::std_mask) return PixelWeight::from_raw(Model::sigma_v_sqrt_q30[p]);
+    const PixelWeight var = PixelWeight::from_raw(Model::sigma_v_q30[p]);
+    return var_v_min_ / (var > var_v_min_ ? var : var_v_min_);
+  }
+
+  Output update(State& state, Workspace& ws, const Sensors* sensors, const T* image, const Goal* goal,
+                bool visual_step, bool act) const {
+    Output out{};
+    out.free_energy = state.free_energy;
+    if ((sensors && !all_finite(*sensors)) || (goal && !all_finite(goal->q))) {
+      out.status = safety_.hold_after_bad_input(state.safety, out.torque);
+      return out;
+    }
+    const T* sensed_image = sensors ? image : nullptr;
+    const T* goal_image = goal ? goal->image : nullptr;
+    const bool run_visual = visual_step && parameters_.k_v > Step(0) && (sensed_image || goal_image);
+
+    bool decoded = forward(state, ws.proprio);
+    if (run_visual) decoded = forward(state, ws.visual) && decoded;
+    Vector mu{};
+    for (std::size_t j = 0; j < N; ++j) mu[j] = joint(ws, j);
+
+    T free_energy = T(0);
+    std::int32_t* cq = ws.proprio.output_cotangent();
+    for (std::size_t j = 0; j < N; ++j) {
+      T e = T(0);
+      if (sensors) {
+        const T e_q = sensors->q[j] - mu[j];
+        e += e_q;
+        free_energy += p_q_[j] * e_q * e_q;
+      }
+      if (goal) e += goal->q[j] - mu[j];
+      cq[j] = multiply_as<Cotangent>(q_std_p_q_[j], e).raw();
+    }
+    decoded = quantized_decoder_vjp(ws.proprio, ws.dz_proprio.data()) && decoded;
+
+    if (run_visual) {
+      const std::int32_t* g = ws.visual.output();
+      std::int32_t* cv = ws.visual.output_cotangent();
+      T sensed_sq = T(0), goal_sq = T(0), weighted_sq = T(0);
+      for (std::size_t p = 0; p < image_size; ++p) {
+        const PixelWeight w = pixel_weight(p);
+        const T predicted = T::from_raw(g[p]);
+        T e = T(0);
+        if (sensed_image) {
+          const T e_v = sensed_image[p] - predicted;
+          const T e_v_sq = e_v * e_v;
+          e += e_v;
+          sensed_sq += e_v_sq;
+          weighted_sq += multiply_as<T>(w, e_v_sq);
+        }
+        if (goal_image) {
+          const T e_d = goal_image[p] - predicted;
+          e += e_d;
+          goal_sq += e_d * e_d;
+        }
+        cv[p] = multiply_as<Cotangent>(w, e).raw();
+      }
+      const JointVector<T, 3> sums = {sensed_sq, goal_sq, weighted_sq};
+      if (!all_finite(sums)) {
+        out.status = safety_.hold_after_bad_input(state.safety, out.torque);
+        return out;
+      }
+      decoded = quantized_decoder_vjp(ws.visual, ws.dz_visual.data()) && decoded;
+      out.visual_updated = true;
+      out.image_error = sensed_sq / T(static_cast<int>(image_size));
+      out.goal_image_error = goal_sq / T(static_cast<int>(image_size));
+      free_energy += pixel_energy_scale_ * weighted_sq;
+    }
+
+    // z update: z += dt z_rate (k_q dz_q + k_v / c dz_v), the gains applied to dz (header comment).
+    std::array<Belief, latent_size> z{};
+    bool finite = decoded;
+    for (std::size_t i = 0; i < latent_size; ++i) {
+      z[i] = state.z[i] + multiply_as<Belief>(z_gain_q_, Cotangent::from_raw(ws.dz_proprio[i]));
+      if (run_visual) z[i] += multiply_as<Belief>(z_gain_v_, Cotangent::from_raw(ws.dz_visual[i]));
+      finite = finite && isfinite(z[i]);
+    }
+
+    // Beliefs and action from this step's state (forward Euler), in the integrator format as PAIF's.
+    const Step dt = parameters_.dt;
+    const T k_mu = parameters_.k_mu;
+    JointVector<Belief, N> mu_prime{}, mu_double_prime{}, action = state.action;
+    for (std::size_t j = 0; j < N; ++j) {
+      const Belief e_muprime = state.mu_double_prime[j] + state.mu_prime[j];
+      const T f_muprime = T(e_muprime);
+      Belief drive = -multiply_as<Belief>(p_muprime_[j], e_muprime);
+      free_energy += p_muprime_[j] * f_muprime * f_muprime;
+      if (sensors) {
+        const Belief e_qdot = Belief(sensors->qdot[j]) - state.mu_prime[j];
+        const T f_qdot = T(e_qdot);
+        drive += multiply_as<Belief>(p_qdot_[j], e_qdot);
+        free_energy += p_qdot_[j] * f_qdot * f_qdot;
+      }
+      if (goal) {
+        const Belief e_mu = state.mu_prime[j] + Belief(mu[j]) - Belief(goal->q[j]);
+        const T f_mu = T(e_mu);
+        drive -= multiply_as<Belief>(p_mu_[j], e_mu);
+        free_energy += p_mu_[j] * f_mu * f_mu;
+      }
+      mu_prime[j] = state.mu_prime[j] + multiply_as<Belief>(dt, state.mu_double_prime[j] + multiply_as<Belief>(k_mu, drive));
+      mu_double_prime[j] = state.mu_double_prime[j] - multiply_as<Belief>(dt_k_mu_p_muprime_[j], e_muprime);
+      if (act && sensors) {
+        const Belief e_q = Belief(sensors->q[j]) - Belief(mu[j]);
+        const Belief e_qdot = Belief(sensors->qdot[j]) - state.mu_prime[j];
+        action[j] -= multiply_as<Belief>(dt_k_a_, multiply_as<Belief>(p_q_[j], e_q) + multiply_as<Belief>(p_qdot_[j], e_qdot));
+      }
+    }
+    const JointVector<T, 1> energy = {free_energy};
+    if (!finite || !all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) || !all_finite(action) ||
+        !all_finite(energy)) {
+      out.status = safety_.hold_after_bad_command(state.safety, out.torque);
+      return out;
+    }
+    if (act) {
+      Vector command{};
+      for (std::size_t j = 0; j < N; ++j) command[j] = T(action[j]);
+      out.status = safety_.limit(state.safety, command, out.torque);
+      if (out.status.fault()) return out;
+    } else {
+      out.torque = state.safety.last_torque;
+    }
+    state.z = z;
+    state.mu_prime = mu_prime;
+    state.mu_double_prime = mu_double_prime;
+    if (act) {
+      if (parameters_.hold_action_at_limits) {
+        for (std::size_t j = 0; j < N; ++j) state.action[j] = Belief(out.torque[j]);
+      } else {
+        state.action = action;
+      }
+    }
+    state.free_energy = free_energy;
+    out.mu = mu;
+    for (std::size_t j = 0; j < N; ++j) out.mu_prime[j] = T(mu_prime[j]);
+    out.free_energy = free_energy;
+    return out;
+  }
+
+  Parameters parameters_;
+  Step z_gain_q_{}, z_gain_v_{}, dt_k_a_{};
+  T pixel_energy_scale_{};
+  PixelWeight var_v_min_{};
+  Vector p_q_{}, p_qdot_{}, p_mu_{}, p_muprime_{}, q_std_p_q_{};
+  JointVector<Step, N> dt_k_mu_p_muprime_{};
+  TorqueSafety<T, N> safety_;
+};
+
+}  // namespace maif::kernel
