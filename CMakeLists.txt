@@ -91,6 +91,8 @@ if(MAIF_BUILD_NETS)
 elseif(MAIF_CODEGEN_EXECUTABLE)
   maif_generate_model(TARGET maif_model_fixture32 NAME fixture32 WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
   maif_add_c_model(TARGET maif_c_fixture32 MODEL maif_model_fixture32 NAME fixture32)
+  maif_generate_model(TARGET maif_model_fixture32_q16 NAME fixture32_q16 QUANTIZE int16
+                      WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
 endif()
 add_subdirectory(kernel/golden)
 if(MAIF_BUILD_M7_GOLDEN)

@@ -41,3 +41,4 @@ maif_add_doctest(NAME torque_contract_property_tests SOURCES test_torque_contrac
 maif_add_doctest(NAME maif_quantized_decoder_tests SOURCES test_quantized_decoder.cpp
   LIBS maif_model_fixture32_q16 maif_model_fixture32_q8)
 maif_add_doctest(NAME maif_fixed_tests SOURCES test_maif_fixed.cpp LIBS maif_model_fixture32_q16)
+target_include_directories(maif_fixed_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)

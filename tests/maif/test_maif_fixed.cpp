@@ -12,6 +12,7 @@
 #include "maif/kernel/maif.hpp"
 #include "maif/kernel/maif_fixed.hpp"
 #include "maif/model/fixture32_q16.hpp"
+#include "maif_q16_run.hpp"
 
 namespace {
 
@@ -158,4 +159,12 @@ TEST_CASE("fixed-point MAIF faults: a sensor outside Q15.16 holds the torque; an
           p.k_a_v = Q(1);
           return p;
         }()) != nullptr);
+}
+
+TEST_CASE("fixed-point MAIF: the recorded hash of the run the Cortex-M3 image replays (tests/m3/maif_q16_run.hpp)") {
+  static maif::m3::MaifQ16Run run;
+  const std::uint64_t h = maif::m3::run_maif_q16(run, [] {}, [] {});
+  MESSAGE("maif-q16 hash: 0x" << std::hex << h);
+  CHECK(h == maif::m3::kMaifQ16Hash);
+  CHECK(run.state.step_count == maif::m3::kMaifQ16Steps);  // every step committed
 }
