@@ -161,18 +161,20 @@ bool quantized_layer_forward(const std::int32_t* x, std::int32_t* y) {
       const int shift = L::weight_shift[co] + FI - FO;
       for (int oy = 0; oy < oh; ++oy)
         for (int ox = 0; ox < ow; ++ox) {
+          // Only the taps whose scatter lands on (oy, ox): ky = (oy + p) mod s + s m, reading input row
+          // iy = (oy + p - ky) / s (likewise kx); integer sums are exact, so the order is free.
           Wide acc = bias;
-          for (int ci = 0; ci < ci_n; ++ci)
-            for (int ky = 0; ky < k; ++ky) {
-              const int ty = oy + p - ky;  // = iy * s when input row iy scatters onto oy via ky
-              if (ty < 0 || ty % s != 0 || ty / s >= ih) continue;
-              for (int kx = 0; kx < k; ++kx) {
-                const int tx = ox + p - kx;
-                if (tx < 0 || tx % s != 0 || tx / s >= iw) continue;
+          for (int ky = (oy + p) % s; ky < k && oy + p - ky >= 0; ky += s) {
+            const int iy = (oy + p - ky) / s;
+            if (iy >= ih) continue;
+            for (int kx = (ox + p) % s; kx < k && ox + p - kx >= 0; kx += s) {
+              const int ix = (ox + p - kx) / s;
+              if (ix >= iw) continue;
+              for (int ci = 0; ci < ci_n; ++ci)
                 acc += Wide(L::qweight[conv_t_weight_index(L::desc, ci, co, ky, kx)]) *
-                       x[(static_cast<std::size_t>(ci) * ih + ty / s) * iw + tx / s];
-              }
+                       x[(static_cast<std::size_t>(ci) * ih + iy) * iw + ix];
             }
+          }
           y[(static_cast<std::size_t>(co) * oh + oy) * ow + ox] = activate<A>(requantize(acc, shift, ok));
         }
     }
