@@ -93,6 +93,11 @@ class MaifController final : public LoopController, public MentalSimulation {
     p.dt = static_cast<float>(o.dt_s);
     p.tuning = tuning_of(o.maif);
     p.visual_period = o.maif.visual_period;
+    if (o.maif.precision == "q16") {
+      p.precision = MaifPrecision::q16;
+    } else if (o.maif.precision != "float") {
+      throw std::invalid_argument("--precision must be float or q16");
+    }
     for (std::size_t i = 0; i < kJoints; ++i) p.tau_max[i] = static_cast<float>(arm.joints[i].effort * o.tau_max_scale);
     runtime_ = std::make_unique<MaifRuntime>(p);
     encoders_ = MaifRuntime::encoders();

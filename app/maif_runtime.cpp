@@ -1,11 +1,14 @@
 #include "maif_runtime.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #if defined(MAIF_MODEL_HEADER)
 #include "maif/kernel/maif.hpp"
+#include "maif/kernel/maif_fixed.hpp"
 #include MAIF_MODEL_HEADER
 #endif
 
@@ -18,12 +21,39 @@ using Kernel = kernel::Maif<float, Model>;
 static_assert(kernel::MaifStartupModel<Model>);
 static_assert(Model::joint_count == kMaifJoints);
 
-struct MaifRuntime::Impl {
+using Q = kernel::Q15_16;
+// Whether the compiled-in model carries its int16 decoders (maif-codegen --quantize int16).
+inline constexpr bool kModelQuantized = kernel::QuantizedMaifModel<Model>;
+
+namespace {
+
+struct FloatBundle {
   Kernel kernel;
   typename Kernel::State state{};
   typename Kernel::Workspace workspace{};
-  Impl(const kernel::MaifParameters<float, Model>& p, const kernel::JointLimits<float, kMaifJoints>& l)
+  FloatBundle(const kernel::MaifParameters<float, Model>& p, const kernel::JointLimits<float, kMaifJoints>& l)
       : kernel(p, l) {}
+};
+
+// The fixed-point kernel and the Q15.16 copies of the images it reads (converted per call).
+template <class M, bool = kernel::QuantizedMaifModel<M>>
+struct FixedBundle {};
+template <class M>
+struct FixedBundle<M, true> {
+  using K = kernel::Maif<Q, M>;
+  K kernel;
+  typename K::State state{};
+  typename K::Workspace workspace{};
+  std::vector<Q> image = std::vector<Q>(M::image_size), goal_image = std::vector<Q>(M::image_size);
+  std::vector<float> predicted = std::vector<float>(M::image_size);
+  FixedBundle(const kernel::MaifParameters<Q, M>& p, const kernel::JointLimits<Q, kMaifJoints>& l) : kernel(p, l) {}
+};
+
+}  // namespace
+
+struct MaifRuntime::Impl {
+  std::unique_ptr<FloatBundle> f;
+  std::unique_ptr<FixedBundle<Model>> q;
 };
 
 namespace {
@@ -74,6 +104,40 @@ kernel::MaifGoal<float, kMaifJoints> goal(const float* q_goal, const float* goal
   g.image = goal_image;
   return g;
 }
+
+// Host-side conversions for the fixed-point kernel.
+template <class Out>
+MaifStepResult fixed_result(const Out& o) {
+  MaifStepResult r;
+  for (std::size_t i = 0; i < kMaifJoints; ++i) {
+    r.torque[i] = static_cast<float>(double(o.torque[i]));
+    r.mu[i] = static_cast<float>(double(o.mu[i]));
+  }
+  r.image_error = static_cast<float>(double(o.image_error));
+  r.goal_image_error = static_cast<float>(double(o.goal_image_error));
+  r.free_energy = static_cast<float>(double(o.free_energy));
+  r.fault = o.status.fault();
+  return r;
+}
+kernel::JointSensors<Q, kMaifJoints> fixed_sensors(const float* q, const float* qdot) {
+  kernel::JointSensors<Q, kMaifJoints> s;
+  for (std::size_t i = 0; i < kMaifJoints; ++i) {
+    s.q[i] = Q(q[i]);
+    s.qdot[i] = Q(qdot[i]);
+  }
+  return s;
+}
+const Q* fixed_image(const float* image, std::vector<Q>& out) {
+  if (!image) return nullptr;
+  for (std::size_t p = 0; p < out.size(); ++p) out[p] = Q(image[p]);
+  return out.data();
+}
+kernel::MaifGoal<Q, kMaifJoints> fixed_goal(const float* q_goal, const Q* goal_image) {
+  kernel::MaifGoal<Q, kMaifJoints> g;
+  for (std::size_t i = 0; i < kMaifJoints; ++i) g.q[i] = Q(q_goal[i]);
+  g.image = goal_image;
+  return g;
+}
 }  // namespace
 
 MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
@@ -86,7 +150,26 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
     limits.dtau_max[i] = in.dtau_max;
   }
   if (const char* e = kernel::limits_error(limits)) throw std::invalid_argument(e);
-  impl_ = std::make_unique<Impl>(p, limits);
+  impl_ = std::make_unique<Impl>();
+  if (in.precision == MaifPrecision::float32) {
+    impl_->f = std::make_unique<FloatBundle>(p, limits);
+    return;
+  }
+  if constexpr (kModelQuantized) {
+    const kernel::MaifParameters<Q, Model> pq = kernel::fixed_parameters<Q>(p);
+    if (const char* e = kernel::fixed_parameters_error(pq)) throw std::invalid_argument(std::string("q16: ") + e);
+    kernel::JointLimits<Q, kMaifJoints> lq;
+    for (std::size_t i = 0; i < kMaifJoints; ++i) {
+      lq.tau_max[i] = Q(limits.tau_max[i]);
+      lq.dtau_max[i] = Q(limits.dtau_max[i]);
+    }
+    if (const char* e = kernel::limits_error(lq)) throw std::invalid_argument(std::string("q16: ") + e);
+    impl_->q = std::make_unique<FixedBundle<Model>>(pq, lq);
+    if (!impl_->q->kernel.constants_finite())
+      throw std::invalid_argument("q16: a step constant (dt z_rate k_q, dt z_rate k_v / c, dt k_a) is outside Q4.27");
+  } else {
+    throw std::invalid_argument("--precision q16 needs a model generated with maif-codegen --quantize int16");
+  }
 }
 
 MaifModelInfo MaifRuntime::model() {
@@ -118,24 +201,60 @@ MaifEncoders MaifRuntime::encoders() {
 }
 
 void MaifRuntime::reset(const float* z0, const float* q, const float* qdot) {
-  impl_->kernel.reset(impl_->state, z0, sensors(q, qdot));
+  if (impl_->f) {
+    impl_->f->kernel.reset(impl_->f->state, z0, sensors(q, qdot));
+    return;
+  }
+  if constexpr (kModelQuantized) {
+    std::vector<Q> z(Model::latent_size);
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = Q(z0[i]);
+    impl_->q->kernel.reset(impl_->q->state, z.data(), fixed_sensors(q, qdot));
+  }
 }
 
 void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image, int iterations) {
-  impl_->kernel.warm_up(impl_->state, impl_->workspace, sensors(q, qdot), image, iterations);
+  if (impl_->f) {
+    impl_->f->kernel.warm_up(impl_->f->state, impl_->f->workspace, sensors(q, qdot), image, iterations);
+    return;
+  }
+  if constexpr (kModelQuantized) {
+    auto& b = *impl_->q;
+    b.kernel.warm_up(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image), iterations);
+  }
 }
 
 MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float* image, const float* q_goal,
                                  const float* goal_image, bool new_frame) {
-  return to_result(
-      impl_->kernel.step(impl_->state, impl_->workspace, sensors(q, qdot), image, goal(q_goal, goal_image), new_frame));
+  if (impl_->f)
+    return to_result(impl_->f->kernel.step(impl_->f->state, impl_->f->workspace, sensors(q, qdot), image,
+                                           goal(q_goal, goal_image), new_frame));
+  if constexpr (kModelQuantized) {
+    auto& b = *impl_->q;
+    return fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image),
+                                      fixed_goal(q_goal, fixed_image(goal_image, b.goal_image)), new_frame));
+  }
+  return {};
 }
 
 MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image) {
-  return to_result(impl_->kernel.imagine(impl_->state, impl_->workspace, goal(q_goal, goal_image)));
+  if (impl_->f) return to_result(impl_->f->kernel.imagine(impl_->f->state, impl_->f->workspace, goal(q_goal, goal_image)));
+  if constexpr (kModelQuantized) {
+    auto& b = *impl_->q;
+    return fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, fixed_image(goal_image, b.goal_image))));
+  }
+  return {};
 }
 
-const float* MaifRuntime::predicted_image() const { return impl_->workspace.visual.output(); }
+const float* MaifRuntime::predicted_image() const {
+  if (impl_->f) return impl_->f->workspace.visual.output();
+  if constexpr (kModelQuantized) {
+    auto& b = *impl_->q;
+    for (std::size_t p = 0; p < b.predicted.size(); ++p)
+      b.predicted[p] = static_cast<float>(std::ldexp(static_cast<double>(b.workspace.visual.output()[p]), -Q::fraction_bits));
+    return b.predicted.data();
+  }
+  return nullptr;
+}
 
 #else
 

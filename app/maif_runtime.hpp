@@ -42,7 +42,13 @@ struct MaifEncoders {
   float image_mean = 0, image_std = 1;
 };
 
+// The kernel's arithmetic: float (Maif<float>), or the fixed-point step (Maif<Q15_16> with the
+// model's int16 decoders, kernel/maif_fixed.hpp; the floats crossing this interface are converted to
+// and from the Q formats, each rounded to nearest once).
+enum class MaifPrecision { float32, q16 };
+
 struct MaifRuntimeParameters {
+  MaifPrecision precision = MaifPrecision::float32;
   float dt = 0.001f;
   kernel::MaifTuning<float> tuning{};  // gains and variances (one value for every joint)
   int visual_period = 1;

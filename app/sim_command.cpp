@@ -230,6 +230,7 @@ void run(const SimFlags& f) {
     config["occlusion"] = setup.camera->disturbance.occluded;
   }
   if (f.controller == "bpc") config["bpc_goal_filter_s"] = f.bpc_goal_filter_s;
+  if (f.controller == "maif") config["precision"] = f.maif.precision;
   setup.faults = parse_faults(f, camera_on);
   if (setup.faults.any()) config["faults"] = nlohmann::json::parse(loop_faults_json(setup.faults));
   setup.config_json = config.dump();
@@ -359,6 +360,10 @@ void add_sim_command(CLI::App& app) {
                   "MAIF: run the image terms every N controller steps")
       ->capture_default_str();
   sim->add_option("--maif-warm-up", flags->maif.warm_up, "MAIF start-up iterations without action (the paper: 300)")
+      ->capture_default_str();
+  sim->add_option("--precision", flags->maif.precision,
+                  "MAIF arithmetic: float, or q16 (the step in integers: int16 decoders, Q15.16 law)")
+      ->check(CLI::IsMember({"float", "q16"}))
       ->capture_default_str();
   sim->add_option("--plots", flags->plots, "Write the figures (PNG + SVG, gnuplot): on|off")->capture_default_str();
   sim->callback([flags, sim] {
