@@ -42,3 +42,6 @@ maif_add_doctest(NAME maif_quantized_decoder_tests SOURCES test_quantized_decode
   LIBS maif_model_fixture32_q16 maif_model_fixture32_q8)
 maif_add_doctest(NAME maif_fixed_tests SOURCES test_maif_fixed.cpp LIBS maif_model_fixture32_q16)
 target_include_directories(maif_fixed_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)
+if(TARGET maif_model_mvae128)
+  maif_add_doctest(NAME maif_quantized_mvae128_tests SOURCES test_quantized_mvae128.cpp LIBS maif_model_mvae128)
+endif()
