@@ -36,3 +36,12 @@ endif()
 # The torque contract of PAIF, BPC and MAIF (fixture model) over 10^6 random, partly absurd inputs each.
 maif_add_doctest(NAME torque_contract_property_tests SOURCES test_torque_contract_property.cpp
   LIBS maif_kernel maif_nets_architecture)
+
+# The integer decoders (maif-codegen --quantize) against their float weights, on fixture32 as int16 and int8.
+maif_add_doctest(NAME maif_quantized_decoder_tests SOURCES test_quantized_decoder.cpp
+  LIBS maif_model_fixture32_q16 maif_model_fixture32_q8)
+maif_add_doctest(NAME maif_fixed_tests SOURCES test_maif_fixed.cpp LIBS maif_model_fixture32_q16)
+target_include_directories(maif_fixed_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)
+if(TARGET maif_model_mvae128)
+  maif_add_doctest(NAME maif_quantized_mvae128_tests SOURCES test_quantized_mvae128.cpp LIBS maif_model_mvae128)
+endif()
