@@ -10,15 +10,6 @@
 
 namespace maif::golden {
 
-void say(CheckResult& r, const char* path, const char* format, ...) {
-  int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
-  if (n < 0 || static_cast<std::size_t>(n) >= sizeof r.message) n = 0;
-  va_list args;
-  va_start(args, format);
-  std::vsnprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args);
-  va_end(args);
-}
-
 namespace {
 
 // Carves aligned pieces off the caller's arena.

@@ -3,7 +3,9 @@
 // bit for bit. Streams the file; all memory is the caller's arena (the controller block and, for
 // MAIF, three image buffers), so it runs the same on a host and on a microcontroller under QEMU.
 #include <cstddef>
+#include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 
 #include "maif/maif.h"
 
@@ -17,8 +19,15 @@ struct CheckResult {
 };
 
 // Writes "PATH: " and the printf-formatted rest into r.message (truncated to fit); the float and the
-// fixed-point replays share it.
-void say(CheckResult& r, const char* path, const char* format, ...) __attribute__((format(printf, 3, 4)));
+// fixed-point replays share it (inline: the fixed-point replay links without golden_check.cpp).
+__attribute__((format(printf, 3, 4))) inline void say(CheckResult& r, const char* path, const char* format, ...) {
+  int n = std::snprintf(r.message, sizeof r.message, "%s: ", path);
+  if (n < 0 || static_cast<std::size_t>(n) >= sizeof r.message) n = 0;
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args);
+  va_end(args);
+}
 
 // `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
 // for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).
