@@ -14,7 +14,16 @@ std::atomic<std::uint64_t> g_allocations{0};
 
 std::uint64_t maif::test::allocations_so_far() { return g_allocations.load(std::memory_order_relaxed); }
 
+// gcc says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
 #if defined(__SANITIZE_ADDRESS__)
+#define MAIF_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MAIF_TEST_ASAN 1
+#endif
+#endif
+
+#if defined(MAIF_TEST_ASAN)
 void* operator new(std::size_t n) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
