@@ -96,6 +96,28 @@ TEST_CASE("torque saturation the controller does not know about: BPC slows, then
   CHECK(d.max_rad > 0.01);
 }
 
+// A 2 kg payload welded to the flange at 1 s (the Panda's rating is 3 kg), which neither the robot's
+// gravity compensation nor any controller models: the integrating action laws (PAIF, MAIF) absorb its
+// weight and still reach the goal; BPC, a spring about the goal, ends off it by its stiffness's share of
+// the load (measured: PAIF 3.2 mm, MAIF 1.7 mm, BPC 20.2 mm; without the payload 4.2, 1.0, 0.0 mm).
+TEST_CASE("a 2 kg payload at 1 s that nothing models: PAIF and MAIF integrate it away, BPC ends off the goal") {
+  const Run paif = sim("paif_payload", "--controller paif --fault-payload 1,2");
+  const Run maif = sim("maif_payload", "--controller maif --fault-payload 1,2");
+  const Run bpc_clean = sim("bpc_clean", "--controller bpc");
+  const Run bpc = sim("bpc_payload", "--controller bpc --fault-payload 1,2");
+  check_sane_and_reached(paif);
+  check_sane_and_reached(maif);
+  check_sane_and_reached(bpc_clean);
+  CHECK(bpc.summary["nan_steps"] == 0);
+  const double bpc_final = bpc.summary["goals"][0]["ee_error_final_m"].get<double>();
+  CHECK(bpc_final > 0.01);
+  CHECK(bpc_final < 0.05);
+  const Departure d = departure(bpc_clean, bpc);
+  CHECK(d.first_t_s > 1.0);
+  CHECK(d.first_t_s < 1.01);
+  CHECK(paif.summary["config"]["faults"]["payload"]["mass_kg"] == 2.0);
+}
+
 // The image term pulls the belief towards what the camera shows: a frozen or late frame shows the arm
 // where it was, so MAIF (the tuned image weight) may end off the goal by
 // up to a few centimetres (measured with the shipped model: README, "Faults in the loop"); bounded, not
@@ -131,7 +153,8 @@ TEST_CASE("bad fault values are one-line errors with a non-zero exit") {
                                  "--fault-missed-periods 1,2.5", "--fault-torque-saturation 1,1,1.5",
                                  "--fault-torque-saturation 1,0,0.5", "--fault-torque-saturation nan,1,0.5",
                                  "--fault-camera-freeze -1", "--fault-frame-delay 2",
-                                 "--controller paif --camera off --fault-frame-delay 0.1"}) {
+                                 "--controller paif --camera off --fault-frame-delay 0.1", "--fault-payload 1,0",
+                                 "--fault-payload 1,30", "--fault-payload -1,2", "--fault-payload 1"}) {
     const auto r = run_maif("sim --task hold --duration 0.01 --plots off " + args + " --out " +
                             maif::test::scratch_dir("maif_faults_bad").string());
     CAPTURE(args);
