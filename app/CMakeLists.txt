@@ -10,6 +10,7 @@ add_library(maif_app STATIC
   babbling.cpp
   closed_loop.cpp
   loop_faults.cpp
+  soak_monitor.cpp
   controllers.cpp
   loop_observers.cpp
   maif_controller.cpp

@@ -1,5 +1,7 @@
 #include "closed_loop.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -7,6 +9,27 @@
 
 namespace maif::app {
 namespace {
+// Wall and thread-CPU time of one controller call (LoopStep::controller_*_us).
+class StepClock {
+ public:
+  StepClock() { now(wall_, cpu_); }
+  void elapsed(double& wall_us, double& cpu_us) const {
+    timespec w{}, c{};
+    now(w, c);
+    wall_us = microseconds(wall_, w);
+    cpu_us = microseconds(cpu_, c);
+  }
+
+ private:
+  static void now(timespec& wall, timespec& cpu) {
+    clock_gettime(CLOCK_MONOTONIC, &wall);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu);
+  }
+  static double microseconds(const timespec& a, const timespec& b) {
+    return 1e6 * static_cast<double>(b.tv_sec - a.tv_sec) + 1e-3 * static_cast<double>(b.tv_nsec - a.tv_nsec);
+  }
+  timespec wall_{}, cpu_{};
+};
 
 // The goal in force during an episode: switches at the goals' start times (at the start of a control
 // period) and keeps FK(q_d).
@@ -161,7 +184,9 @@ long ClosedLoop::run(const Episode& episode) {
       if (dropout && k == std::lround(faults.joint_dropout->start_s / dt)) stale = plant_.sensors();
       const bool missed = faults.missed_periods && in_window(k, faults.missed_periods->start_s, faults.missed_periods->periods, dt);
       if (k % options_.control_divider == 0 && !missed) {
+        const StepClock clock;
         s.fault = controller_.step(dropout ? stale : plant_.sensors(), goals.goal(), vision(), tau);
+        clock.elapsed(s.controller_wall_us, s.controller_cpu_us);
         fresh_frame = false;
       }
       if (faults.payload && !plant_.has_payload() && t >= faults.payload->start_s - 1e-9)

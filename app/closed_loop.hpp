@@ -41,6 +41,10 @@ struct LoopStep {
   bool fault = false;                        // the controller stepped this period and flagged a fault
   const BeliefView* belief = nullptr;        // the controller's beliefs, nullptr without
   double goal_image_error = 0.0;             // imagined runs: mean squared goal-image error
+  // The controller call of this period, in microseconds of wall time and of this thread's CPU time
+  // (the camera and the plant excluded); negative when the controller was not called this period.
+  double controller_wall_us = -1.0;
+  double controller_cpu_us = -1.0;
 };
 
 class LoopObserver {

@@ -31,6 +31,7 @@ struct BeliefView {
   bool predicts_images = false;
   std::span<const float> predicted_image;
   double image_error = 0.0;
+  double latent_max_abs = 0.0;  // max |z_i| of a latent belief after the step (0 without one)
 };
 
 class LoopController {

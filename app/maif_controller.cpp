@@ -174,6 +174,7 @@ class MaifController final : public LoopController, public MentalSimulation {
     for (std::size_t i = 0; i < kJoints; ++i) belief_.mu(static_cast<Eigen::Index>(i)) = r.mu[i];
     belief_.free_energy = r.free_energy;
     belief_.image_error = r.image_error;
+    belief_.latent_max_abs = runtime_->latent_max_abs();
   }
 
   MaifOptions options_;

@@ -1,5 +1,6 @@
 #include "maif_runtime.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <tuple>
@@ -256,6 +257,18 @@ const float* MaifRuntime::predicted_image() const {
   return nullptr;
 }
 
+double MaifRuntime::latent_max_abs() const {
+  double m = 0.0;
+  if (impl_->f) {
+    for (const auto& z : impl_->f->state.z) m = std::max(m, std::abs(static_cast<double>(z)));
+    return m;
+  }
+  if constexpr (kModelQuantized) {
+    for (const auto& z : impl_->q->state.z) m = std::max(m, std::abs(static_cast<double>(z)));
+  }
+  return m;
+}
+
 #else
 
 struct MaifRuntime::Impl {};
@@ -271,6 +284,7 @@ MaifStepResult MaifRuntime::step(const float*, const float*, const float*, const
 }
 MaifStepResult MaifRuntime::imagine(const float*, const float*) { return {}; }
 const float* MaifRuntime::predicted_image() const { return nullptr; }
+double MaifRuntime::latent_max_abs() const { return 0.0; }
 
 #endif
 

@@ -84,6 +84,8 @@ class MaifRuntime {
   // g_v(z) of the last visual step (image_size values in the kernel's workspace, valid until the next
   // call): read it when it is needed, no copy is made per step.
   const float* predicted_image() const;
+  // max_i |z_i| of the latent belief now (the soak's boundedness check).
+  double latent_max_abs() const;
 
  private:
   struct Impl;

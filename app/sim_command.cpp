@@ -52,6 +52,7 @@ struct SimFlags {
   double camera_rate_hz = 10.0;
   int image_size = 128;
   bool save_frames = false;
+  std::optional<double> soak_window_s;  // unset = off
   double visual_noise = 0.0;
   std::string occlusion = "off";
   MaifOptions maif;
@@ -191,6 +192,12 @@ void run(const SimFlags& f) {
     setup.save_frames = f.save_frames;
   }
 
+  if (f.soak_window_s) {
+    if (!(std::isfinite(*f.soak_window_s) && *f.soak_window_s > 0.0))
+      throw std::invalid_argument("--soak-window: must be > 0 s");
+    setup.soak_window_s = *f.soak_window_s;
+  }
+
   plant::Plant plant(arm, cfg);
   for (const auto& e : setup.episodes) {
     plant.reset(e.q0);  // validates q0 and every goal against the joint limits before any output
@@ -318,6 +325,9 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--camera-rate", flags->camera_rate_hz, "Camera frame rate [Hz] (the paper: 10)")->capture_default_str();
   sim->add_option("--image-size", flags->image_size, "Camera image width = height [px]")->capture_default_str();
   sim->add_flag("--save-frames", flags->save_frames, "Write every frame of the first episode to DIR/frames/ (PNG)");
+  sim->add_option("--soak-window", flags->soak_window_s,
+                  "Soak monitor: per window of this many simulated seconds, the controller call's CPU and wall "
+                  "time, max |z|, max |tau|, non-finite steps and resident memory, to DIR/soak.csv");
   sim->add_option("--visual-noise", flags->visual_noise,
                   "Variance of additive Gaussian pixel noise on grey levels in [0, 1] (the paper: 0.25); "
                   "noisy pixels are clipped to [0, 1] as a camera's would be")

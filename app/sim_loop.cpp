@@ -13,6 +13,7 @@
 #include "maif/atomic_file.hpp"
 #include "closed_loop.hpp"
 #include "loop_observers.hpp"
+#include "soak_monitor.hpp"
 #include "plots.hpp"
 #include "reach_metrics.hpp"
 
@@ -74,11 +75,15 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
   long sq_count = 0;
   double max_tau = 0.0, max_dtau = 0.0, max_motor_tau = 0.0, max_motor_dtau = 0.0;
   std::int64_t command_rate_limited = 0, command_saturated = 0, motor_rate_limited = 0, motor_saturated = 0;
+  std::optional<SoakMonitor> soak;
+  if (setup.soak_window_s > 0.0)
+    soak.emplace(setup.soak_window_s, plant.config().control_period_s, (fs::path(setup.out_dir) / "soak.csv").string());
   const auto start = std::chrono::steady_clock::now();
   for (std::size_t e = 0; e < setup.episodes.size(); ++e) {
     ClosedLoop loop(plant, controller, LoopOptions{setup.control_divider, setup.camera, imaginer, setup.faults});
     ReachRecorder reach;
     loop.add(reach);
+    if (soak) loop.add(*soak);
     std::optional<TraceWriter> trace;  // the first episode's
     std::optional<FrameSaver> frames;
     if (e == 0) {
@@ -172,6 +177,10 @@ SimSummary run_simulation(plant::Plant& plant, LoopController& controller, const
                    mean, std::sqrt(var));
     }
     stats.commit();
+  }
+  if (soak) {
+    soak->finish();  // writes the last window to soak.csv
+    j["soak"] = nlohmann::ordered_json::parse(soak->summary_json());
   }
   j["config"] = nlohmann::ordered_json::parse(setup.config_json);
   write_file_atomically(fs::path(setup.out_dir) / "summary.json", j.dump(2) + "\n");

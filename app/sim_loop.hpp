@@ -9,6 +9,7 @@
 //                periods each limit of the plant acted in (plant_limit_steps), and the configuration;
 //                every file here is written under a temporary name and renamed when complete;
 //   ee_error_stats.csv (several episodes) mean and standard deviation of ee_err over episodes vs time;
+//   soak.csv     with --soak-window S, the soak monitor's windows (soak_monitor.hpp);
 //   frames/      with --save-frames, the first episode's camera frames, predictions and goal views
 //                (FrameSaver);
 //   figures (plots.hpp) unless disabled.
@@ -40,6 +41,7 @@ struct SimSetup {
   // mu1..7, the goals qd1..7, the goal-image error img_goal_err and ee_err = |FK(mu) - FK(q_d)|.
   bool imagine = false;
   LoopFaults faults;  // injected I/O faults (loop_faults.hpp), in every episode
+  double soak_window_s = 0.0;  // > 0: DIR/soak.csv and summary.json's "soak" (soak_monitor.hpp)
 };
 
 struct SimSummary {

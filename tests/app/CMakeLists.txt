@@ -5,7 +5,7 @@ maif_add_doctest(NAME app_report_tests SOURCES test_reach_metrics.cpp test_plots
 
 maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp PER_CASE)
 maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp PER_CASE)
-maif_add_doctest(NAME test_loop_faults SOURCES test_loop_faults.cpp PER_CASE)
+maif_add_doctest(NAME test_loop_faults SOURCES test_loop_faults.cpp test_soak.cpp PER_CASE)
 add_dependencies(test_loop_faults maif)
 target_compile_definitions(test_loop_faults PRIVATE MAIF_EXE="$<TARGET_FILE:maif>")
 add_dependencies(test_reaching maif)
