@@ -22,15 +22,39 @@ target_link_libraries(train_bench PRIVATE maif_warnings maif_atomic_file maif_ne
 # gradient in libtorch. torch_decoders.cpp is its own library so that it gets the project's default
 # flags rather than maif-bench's -march=native (mixing those with Eigen objects in one binary crashed
 # before); it uses only maif_nets' safetensors reader and SHA-256, which contain no Eigen code.
+# What both anchors (libtorch, oneDNN) share: opening the model file and checking its tensors.
+if(MAIF_BUILD_NETS)
+  add_library(maif_bench_decoder_file STATIC decoder_file.cpp)
+  target_include_directories(maif_bench_decoder_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(maif_bench_decoder_file PUBLIC maif_nets_architecture maif_nets PRIVATE maif_warnings)
+endif()
+
 find_package(Torch QUIET)
 if(Torch_FOUND AND MAIF_BUILD_NETS)
   message(STATUS "maif-bench: libtorch ${Torch_VERSION} found, the libtorch comparison is built")
   add_library(maif_torch_decoders STATIC torch_decoders.cpp)
   target_include_directories(maif_torch_decoders PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # torch is an imported target, so its headers are SYSTEM includes: our warnings stay on, its are not ours.
-  target_link_libraries(maif_torch_decoders PUBLIC maif_nets_architecture PRIVATE maif_warnings maif_nets torch)
+  target_link_libraries(maif_torch_decoders PUBLIC maif_nets_architecture
+                        PRIVATE maif_warnings maif_nets maif_bench_decoder_file torch ${CMAKE_DL_LIBS})
 else()
   message(STATUS "maif-bench: libtorch not found (set Torch_DIR), building without the libtorch comparison")
+endif()
+
+# oneDNN, optional (Debian: libdnnl-dev, CMake package `dnnl`, target DNNL::dnnl): with it, maif-bench
+# also times the same decoders as tuned oneDNN primitives (dnnl_decoders.hpp). Its own library with the
+# project's default flags, as the libtorch one. Debian's build uses the OpenMP CPU runtime, so the
+# library links OpenMP to ask for one thread.
+find_package(dnnl CONFIG QUIET)
+find_package(OpenMP QUIET COMPONENTS CXX)
+if(dnnl_FOUND AND TARGET DNNL::dnnl AND OpenMP_CXX_FOUND AND MAIF_BUILD_NETS)
+  message(STATUS "maif-bench: oneDNN ${dnnl_VERSION} found, the oneDNN comparison is built")
+  add_library(maif_dnnl_decoders STATIC dnnl_decoders.cpp)
+  target_include_directories(maif_dnnl_decoders PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(maif_dnnl_decoders PUBLIC maif_nets_architecture
+                        PRIVATE maif_warnings maif_bench_decoder_file DNNL::dnnl OpenMP::OpenMP_CXX)
+else()
+  message(STATUS "maif-bench: oneDNN not found (set dnnl_DIR), building without the oneDNN comparison")
 endif()
 
 # maif-bench --json OUT: MAIF step latency (mvae128 at 128x128, the paper's architecture; fast and
@@ -53,10 +77,16 @@ if(TARGET maif_model_mvae128_random AND TARGET maif_model_paper_random)
   endif()
   # The files the generated headers were made from (codegen/CMakeLists.txt), for libtorch to load;
   # maif-bench checks each file's SHA-256 against its header's weights_sha256.
+  if(TARGET maif_torch_decoders OR TARGET maif_dnnl_decoders)
+    target_compile_definitions(maif-bench PRIVATE MAIF_BENCH_MVAE128_WEIGHTS="${mvae128_weights}"
+      MAIF_BENCH_PAPER_WEIGHTS="${CMAKE_BINARY_DIR}/generated/weights/paper_random.safetensors")
+  endif()
   if(TARGET maif_torch_decoders)
     target_link_libraries(maif-bench PRIVATE maif_torch_decoders)
-    target_compile_definitions(maif-bench PRIVATE MAIF_BENCH_HAVE_TORCH
-      MAIF_BENCH_MVAE128_WEIGHTS="${mvae128_weights}"
-      MAIF_BENCH_PAPER_WEIGHTS="${CMAKE_BINARY_DIR}/generated/weights/paper_random.safetensors")
+    target_compile_definitions(maif-bench PRIVATE MAIF_BENCH_HAVE_TORCH)
+  endif()
+  if(TARGET maif_dnnl_decoders)
+    target_link_libraries(maif-bench PRIVATE maif_dnnl_decoders)
+    target_compile_definitions(maif-bench PRIVATE MAIF_BENCH_HAVE_DNNL)
   endif()
 endif()

@@ -48,6 +48,12 @@
 #ifdef MAIF_BENCH_HAVE_TORCH
 #include "torch_decoders.hpp"
 #endif
+#ifdef MAIF_BENCH_HAVE_DNNL
+#include "dnnl_decoders.hpp"
+#endif
+#if defined(MAIF_BENCH_HAVE_TORCH) || defined(MAIF_BENCH_HAVE_DNNL)
+#define MAIF_BENCH_HAVE_ANCHOR 1
+#endif
 
 #include "maif/kernel/kernel.hpp"
 #include "maif/kernel/maif.hpp"
@@ -164,22 +170,22 @@ std::vector<double> time_baseline(const Controller& controller, int steps, doubl
   return us;
 }
 
-#ifdef MAIF_BENCH_HAVE_TORCH
+#ifdef MAIF_BENCH_HAVE_ANCHOR
 
-// The latent at which libtorch and the kernel are compared and timed, and the output cotangents w_v,
-// w_q of the timed input gradient (fixed: libtorch caches nothing between calls).
+// The latent at which an anchor (libtorch, oneDNN) and the kernel are compared and timed, and the
+// output cotangents w_v, w_q of the timed input gradient (fixed: the anchors cache nothing between calls).
 std::vector<float> seeded_values(std::size_t n, double scale, double rate, double phase) {
   std::vector<float> v(n);
   for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<float>(scale * std::sin(rate * static_cast<double>(i) + phase));
   return v;
 }
 
-struct TorchInputs {
+struct AnchorInputs {
   std::vector<float> z, image_cotangent, joint_cotangent;
 };
 
 template <class Model>
-TorchInputs torch_inputs() {
+AnchorInputs anchor_inputs() {
   return {seeded_values(Model::latent_size, 0.3, 0.41, 0.0), seeded_values(Model::image_size, 1.0, 0.11, 0.5),
           seeded_values(Model::joint_count, 1.0, 0.7, 0.2)};
 }
@@ -194,65 +200,65 @@ double relative_difference(const float* a, const float* reference, std::size_t n
   return scale > 0 ? worst / scale : worst;
 }
 
-struct TorchAgreement {
+struct Agreement {
   double image = 0, joints = 0, input_gradient = 0;  // relative differences to the kernel
 };
 
-inline constexpr double torch_agreement_tolerance = 1e-4;
+inline constexpr double anchor_agreement_tolerance = 1e-4;
 
-// libtorch's g_v(z), g_q(z) and input gradient against the kernel's fast path (the timed one) on the
-// same weights; throws with a one-line message if any differs by more than the tolerance.
-template <class Model>
-TorchAgreement check_torch_against_kernel(const maif::bench::TorchDecoders& torch_decoders) {
+// An anchor's g_v(z), g_q(z) and input gradient against the kernel's fast path (the timed one) on the
+// same weights; throws with a one-line message if any differs by more than the tolerance. Anchor: a
+// class with forward(z, image, joints) and forward_and_input_gradient(z, w_v, w_q, dz).
+template <class Model, class Anchor>
+Agreement check_against_kernel(const Anchor& anchor, const char* anchor_name) {
   using Visual = typename Model::visual_decoder;
   using Proprio = typename Model::proprio_decoder;
-  const TorchInputs in = torch_inputs<Model>();
+  const AnchorInputs in = anchor_inputs<Model>();
   auto visual = std::make_unique<DecoderWorkspace<float, Visual>>();
   auto proprio = std::make_unique<DecoderWorkspace<float, Proprio>>();
   decoder_forward<DecoderPath::fast>(in.z.data(), *visual);
   decoder_forward<DecoderPath::fast>(in.z.data(), *proprio);
-  std::vector<float> torch_image(Model::image_size), torch_joints(Model::joint_count);
-  torch_decoders.forward(in.z.data(), torch_image.data(), torch_joints.data());
-  TorchAgreement a;
-  a.image = relative_difference(torch_image.data(), visual->output(), Model::image_size);
-  a.joints = relative_difference(torch_joints.data(), proprio->output(), Model::joint_count);
+  std::vector<float> anchor_image(Model::image_size), anchor_joints(Model::joint_count);
+  anchor.forward(in.z.data(), anchor_image.data(), anchor_joints.data());
+  Agreement a;
+  a.image = relative_difference(anchor_image.data(), visual->output(), Model::image_size);
+  a.joints = relative_difference(anchor_joints.data(), proprio->output(), Model::joint_count);
 
   std::copy(in.image_cotangent.begin(), in.image_cotangent.end(), visual->output_cotangent());
   std::copy(in.joint_cotangent.begin(), in.joint_cotangent.end(), proprio->output_cotangent());
   std::vector<float> dz_visual(Model::latent_size), dz_proprio(Model::latent_size), dz_kernel(Model::latent_size),
-      dz_torch(Model::latent_size);
+      dz_anchor(Model::latent_size);
   decoder_vjp<DecoderPath::fast>(*visual, dz_visual.data());
   decoder_vjp<DecoderPath::fast>(*proprio, dz_proprio.data());
   for (std::size_t i = 0; i < dz_kernel.size(); ++i) dz_kernel[i] = dz_visual[i] + dz_proprio[i];
-  torch_decoders.forward_and_input_gradient(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data(),
-                                            dz_torch.data());
-  a.input_gradient = relative_difference(dz_torch.data(), dz_kernel.data(), Model::latent_size);
+  anchor.forward_and_input_gradient(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data(),
+                                    dz_anchor.data());
+  a.input_gradient = relative_difference(dz_anchor.data(), dz_kernel.data(), Model::latent_size);
 
   const std::pair<const char*, double> checks[] = {
       {"visual decoder output", a.image}, {"joint decoder output", a.joints}, {"input gradient", a.input_gradient}};
   for (const auto& [what, difference] : checks)
-    if (!(difference <= torch_agreement_tolerance)) {
+    if (!(difference <= anchor_agreement_tolerance)) {
       char line[256];
-      std::snprintf(line, sizeof line, "libtorch and the MAIF kernel disagree on %s, %s: %.3g relative (limit %.0e)",
-                    std::string(Model::name).c_str(), what, difference, torch_agreement_tolerance);
+      std::snprintf(line, sizeof line, "%s and the MAIF kernel disagree on %s, %s: %.3g relative (limit %.0e)",
+                    anchor_name, std::string(Model::name).c_str(), what, difference, anchor_agreement_tolerance);
       throw std::runtime_error(line);
     }
   return a;
 }
 
-template <class Model>
-std::unique_ptr<maif::bench::TorchDecoders> make_torch_decoders(const std::string& weights_path) {
+template <class Anchor, class Model>
+std::unique_ptr<Anchor> make_anchor(const std::string& weights_path) {
   maif::nets::Architecture arch;
   if (!maif::nets::find_architecture(Model::architecture, arch))
     throw std::runtime_error("no architecture named " + std::string(Model::architecture));
-  return std::make_unique<maif::bench::TorchDecoders>(arch, weights_path, std::string(Model::weights_sha256));
+  return std::make_unique<Anchor>(arch, weights_path, std::string(Model::weights_sha256));
 }
 
-// Per call: wall time (steady_clock) and thread CPU time of forward + input gradient in libtorch.
-template <class Model>
-std::vector<double> time_torch(const maif::bench::TorchDecoders& torch_decoders, int steps, double& checksum,
-                               std::vector<double>& cpu_us) {
-  const TorchInputs in = torch_inputs<Model>();
+// Per call: wall time (steady_clock) and thread CPU time of an anchor's forward + input gradient.
+template <class Model, class Anchor>
+std::vector<double> time_anchor(const Anchor& anchor, int steps, double& checksum, std::vector<double>& cpu_us) {
+  const AnchorInputs in = anchor_inputs<Model>();
   std::vector<float> dz(Model::latent_size);
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(steps));
@@ -260,8 +266,7 @@ std::vector<double> time_torch(const maif::bench::TorchDecoders& torch_decoders,
   for (int k = -warmup; k < steps; ++k) {
     const double c0 = thread_cpu_us();
     const auto t0 = Clock::now();
-    torch_decoders.forward_and_input_gradient(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data(),
-                                              dz.data());
+    anchor.forward_and_input_gradient(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data(), dz.data());
     const auto t1 = Clock::now();
     const double c1 = thread_cpu_us();
     if (k >= 0) {
@@ -273,7 +278,14 @@ std::vector<double> time_torch(const maif::bench::TorchDecoders& torch_decoders,
   return us;
 }
 
-#endif  // MAIF_BENCH_HAVE_TORCH
+// One anchor's run on one architecture, next to the MAIF row it is compared with.
+struct AnchorComparison {
+  std::string anchor, model;
+  std::size_t anchor_row = 0, maif_row = 0;
+  Agreement agreement;
+};
+
+#endif  // MAIF_BENCH_HAVE_ANCHOR
 
 double gemm_peak_gflops(double& checksum) {
   constexpr int n = 512;
@@ -303,10 +315,10 @@ struct Row {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"maif-bench: MAIF step latency (mvae128, paper) next to PAIF and BPC, one core"};
+  CLI::App app{"maif-bench: MAIF step latency (mvae128, paper) next to PAIF, BPC, libtorch and oneDNN, one core"};
   std::string json_path;
   int steps = 100000, paper_steps = 5000, reference_steps = 100;
-  int torch_steps = 3000, torch_paper_steps = 1000;
+  int torch_steps = 3000, torch_paper_steps = 1000, dnnl_steps = 20000, dnnl_paper_steps = 20000;
   int cpu = -2;
   app.add_option("--json", json_path, "write the results as JSON to this file")->required();
   app.add_option("--steps", steps, "timed steps for MAIF mvae128 (fast path), PAIF and BPC")->check(CLI::Range(100, 100000000));
@@ -317,6 +329,11 @@ int main(int argc, char** argv) {
   app.add_option("--torch-paper-steps", torch_paper_steps,
                  "timed calls for libtorch with the paper's architecture (builds with libtorch only)")
       ->check(CLI::Range(10, 100000000));
+  app.add_option("--dnnl-steps", dnnl_steps, "timed calls for oneDNN mvae128 (builds with oneDNN only)")
+      ->check(CLI::Range(10, 100000000));
+  app.add_option("--dnnl-paper-steps", dnnl_paper_steps,
+                 "timed calls for oneDNN with the paper's architecture (builds with oneDNN only)")
+      ->check(CLI::Range(10, 100000000));
   app.add_option("--cpu", cpu, "pin to this CPU (default: the one we start on; -1: do not pin)");
   CLI11_PARSE(app, argc, argv);
   if (!maif::bench::pin_to_cpu(cpu, "maif-bench")) return 1;
@@ -324,24 +341,39 @@ int main(int argc, char** argv) {
 
   using Mv = MvaeModel;
   using Pa = maif::model::paper_random;
+  // Before any timing: each anchor on one thread, both architectures loaded and checked against the kernel.
 #ifdef MAIF_BENCH_HAVE_TORCH
-  // Before any timing: libtorch on one thread, both architectures loaded and checked against the kernel.
   std::unique_ptr<maif::bench::TorchDecoders> torch_mv, torch_pa;
-  TorchAgreement agreement_mv, agreement_pa;
-  try {
-    maif::bench::use_one_torch_thread();
-    torch_mv = make_torch_decoders<Mv>(MAIF_BENCH_MVAE128_WEIGHTS);
-    torch_pa = make_torch_decoders<Pa>(MAIF_BENCH_PAPER_WEIGHTS);
-    agreement_mv = check_torch_against_kernel<Mv>(*torch_mv);
-    agreement_pa = check_torch_against_kernel<Pa>(*torch_pa);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "maif-bench: error: %s\n", e.what());
-    return 1;
-  }
+  Agreement torch_agreement_mv, torch_agreement_pa;
 #else
   (void)torch_steps;
   (void)torch_paper_steps;
 #endif
+#ifdef MAIF_BENCH_HAVE_DNNL
+  std::unique_ptr<maif::bench::DnnlDecoders> dnnl_mv, dnnl_pa;
+  Agreement dnnl_agreement_mv, dnnl_agreement_pa;
+#else
+  (void)dnnl_steps;
+  (void)dnnl_paper_steps;
+#endif
+  try {
+#ifdef MAIF_BENCH_HAVE_TORCH
+    maif::bench::use_one_torch_thread();
+    torch_mv = make_anchor<maif::bench::TorchDecoders, Mv>(MAIF_BENCH_MVAE128_WEIGHTS);
+    torch_pa = make_anchor<maif::bench::TorchDecoders, Pa>(MAIF_BENCH_PAPER_WEIGHTS);
+    torch_agreement_mv = check_against_kernel<Mv>(*torch_mv, "libtorch");
+    torch_agreement_pa = check_against_kernel<Pa>(*torch_pa, "libtorch");
+#endif
+#ifdef MAIF_BENCH_HAVE_DNNL
+    dnnl_mv = make_anchor<maif::bench::DnnlDecoders, Mv>(MAIF_BENCH_MVAE128_WEIGHTS);
+    dnnl_pa = make_anchor<maif::bench::DnnlDecoders, Pa>(MAIF_BENCH_PAPER_WEIGHTS);
+    dnnl_agreement_mv = check_against_kernel<Mv>(*dnnl_mv, "oneDNN");
+    dnnl_agreement_pa = check_against_kernel<Pa>(*dnnl_pa, "oneDNN");
+#endif
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "maif-bench: error: %s\n", e.what());
+    return 1;
+  }
   double checksum = 0;
   const double peak = gemm_peak_gflops(checksum);
 
@@ -359,7 +391,7 @@ int main(int argc, char** argv) {
     }
     rows.push_back(r);
   };
-  [[maybe_unused]] const std::size_t maif_mv_row = rows.size();  // the MAIF steps libtorch is compared with
+  [[maybe_unused]] const std::size_t maif_mv_row = rows.size();  // the MAIF steps the anchors are compared with
   add("maif", std::string(Mv::name), "fast", 1, mv_macs, time_maif<Mv, DecoderPath::fast>(steps, 1, checksum, cpu_samples));
   add("maif", std::string(Mv::name), "fast", 10, mv_macs, time_maif<Mv, DecoderPath::fast>(steps, 10, checksum, cpu_samples));
   add("maif", std::string(Mv::name), "reference", 1, mv_macs,
@@ -368,58 +400,86 @@ int main(int argc, char** argv) {
   add("maif", std::string(Pa::name), "fast", 1, pa_macs, time_maif<Pa, DecoderPath::fast>(paper_steps, 1, checksum, cpu_samples));
   add("maif", std::string(Pa::name), "reference", 1, pa_macs,
       time_maif<Pa, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples));
-#ifdef MAIF_BENCH_HAVE_TORCH
-  const std::size_t torch_mv_row = rows.size();
-  add("libtorch", std::string(Mv::name), "autograd", 1, mv_macs, time_torch<Mv>(*torch_mv, torch_steps, checksum, cpu_samples));
-  const std::size_t torch_pa_row = rows.size();
-  add("libtorch", std::string(Pa::name), "autograd", 1, pa_macs,
-      time_torch<Pa>(*torch_pa, torch_paper_steps, checksum, cpu_samples));
-  struct TorchRatio {
-    std::string model;
-    std::size_t torch_row, maif_row;
-    TorchAgreement agreement;
+#ifdef MAIF_BENCH_HAVE_ANCHOR
+  std::vector<AnchorComparison> comparisons;
+  auto add_anchor = [&](const std::string& anchor, const std::string& model, std::size_t maif_row, const Agreement& a,
+                        const std::string& path, std::uint64_t macs, const std::vector<double>& us) {
+    comparisons.push_back({anchor, model, rows.size(), maif_row, a});
+    add(anchor, model, path, 1, macs, us);
   };
-  const TorchRatio torch_ratios[] = {{std::string(Mv::name), torch_mv_row, maif_mv_row, agreement_mv},
-                                     {std::string(Pa::name), torch_pa_row, maif_pa_row, agreement_pa}};
+#endif
+#ifdef MAIF_BENCH_HAVE_TORCH
+  const std::string torch_name = "libtorch " + maif::bench::torch_version();
+  add_anchor(torch_name, std::string(Mv::name), maif_mv_row, torch_agreement_mv, "autograd", mv_macs,
+             time_anchor<Mv>(*torch_mv, torch_steps, checksum, cpu_samples));
+  add_anchor(torch_name, std::string(Pa::name), maif_pa_row, torch_agreement_pa, "autograd", pa_macs,
+             time_anchor<Pa>(*torch_pa, torch_paper_steps, checksum, cpu_samples));
+#endif
+#ifdef MAIF_BENCH_HAVE_DNNL
+  const std::string dnnl_name = "oneDNN";
+  add_anchor(dnnl_name, std::string(Mv::name), maif_mv_row, dnnl_agreement_mv, "primitives", mv_macs,
+             time_anchor<Mv>(*dnnl_mv, dnnl_steps, checksum, cpu_samples));
+  add_anchor(dnnl_name, std::string(Pa::name), maif_pa_row, dnnl_agreement_pa, "primitives", pa_macs,
+             time_anchor<Pa>(*dnnl_pa, dnnl_paper_steps, checksum, cpu_samples));
 #endif
   const Paif<float, 7> paif(PaifParameters<float, 7>{}, panda_joint_limits<float>());
   const Bpc<float, 7> bpc(libfranka_joint_impedance<float>(), panda_joint_limits<float>());
   add("paif", "-", "-", 0, 0, time_baseline(paif, steps, checksum));
   add("bpc", "-", "-", 0, 0, time_baseline(bpc, steps, checksum));
 
+  // The FLOP-bound limit of a step: its multiply-adds at the GEMM peak.
+  auto flop_bound_us = [&](std::uint64_t macs) { return 2.0 * static_cast<double>(macs) / (peak * 1e3); };
+
   std::printf("maif-bench: CPU %d, one thread, steady_clock per step, nearest-rank percentiles, float\n", cpu);
-  std::printf("peak (best Eigen float GEMM 512^3, same flags): %.1f GFLOP/s\n", peak);
-  std::printf("%-8s %-15s %-9s %6s %8s %9s %9s %9s %9s %9s %8s %8s\n", "ctrl", "model", "path", "vis/N", "steps",
+  std::printf("peak (best Eigen float GEMM 512^3, same flags): %.1f GFLOP/s; FLOP-bound limit of a step: %.1f us (%s), "
+              "%.1f us (%s)\n", peak, flop_bound_us(mv_macs), std::string(Mv::name).c_str(), flop_bound_us(pa_macs),
+              std::string(Pa::name).c_str());
+  std::printf("%-14s %-15s %-10s %6s %8s %9s %9s %9s %9s %9s %8s %8s\n", "ctrl", "model", "path", "vis/N", "steps",
               "p50 us", "p99 us", "p99.9 us", "max us", "MMAC/st", "GFLOP/s", "of peak");
   for (const Row& r : rows) {
-    std::printf("%-8s %-15s %-9s %6d %8zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.1f %7.1f%%\n", r.name.c_str(), r.model.c_str(),
-                r.path.c_str(), r.visual_period, r.stats.count, r.stats.p50, r.stats.p99, r.stats.p999, r.stats.max,
-                static_cast<double>(r.multiply_adds) / 1e6, r.gflops_p50, 100.0 * r.gflops_p50 / peak);
+    std::printf("%-14s %-15s %-10s %6d %8zu %9.2f %9.2f %9.2f %9.2f %9.2f %8.1f %7.1f%%\n", r.name.c_str(),
+                r.model.c_str(), r.path.c_str(), r.visual_period, r.stats.count, r.stats.p50, r.stats.p99, r.stats.p999,
+                r.stats.max, static_cast<double>(r.multiply_adds) / 1e6, r.gflops_p50, 100.0 * r.gflops_p50 / peak);
   }
   std::printf("\nthread CPU time per step (preemption excluded):\n");
-  std::printf("%-8s %-15s %-9s %6s %9s %9s %9s %9s\n", "ctrl", "model", "path", "vis/N", "p50 us", "p99 us", "p99.9 us",
-              "max us");
+  std::printf("%-14s %-15s %-10s %6s %9s %9s %9s %9s\n", "ctrl", "model", "path", "vis/N", "p50 us", "p99 us",
+              "p99.9 us", "max us");
   for (const Row& r : rows)
     if (r.has_cpu)
-      std::printf("%-8s %-15s %-9s %6d %9.2f %9.2f %9.2f %9.2f\n", r.name.c_str(), r.model.c_str(), r.path.c_str(),
+      std::printf("%-14s %-15s %-10s %6d %9.2f %9.2f %9.2f %9.2f\n", r.name.c_str(), r.model.c_str(), r.path.c_str(),
                   r.visual_period, r.cpu.p50, r.cpu.p99, r.cpu.p999, r.cpu.max);
 #ifdef MAIF_BENCH_HAVE_TORCH
-  std::printf("\nlibtorch %s, %d intra-op thread, 1 inter-op thread, batch 1, same weights; libtorch p50 / MAIF step p50:\n",
-              maif::bench::torch_version().c_str(), maif::bench::torch_intra_op_threads());
-  std::printf("%-15s %12s %12s %8s %10s   %s\n", "model", "libtorch p50", "MAIF p50", "ratio", "CPU ratio",
-              "agreement with the kernel (relative: image, joints, dz)");
-  for (const TorchRatio& t : torch_ratios) {
-    const Row& tr = rows[t.torch_row];
-    const Row& mr = rows[t.maif_row];
-    std::printf("%-15s %9.1f us %9.1f us %7.1fx %9.1fx   %.1e, %.1e, %.1e\n", t.model.c_str(), tr.stats.p50, mr.stats.p50,
-                tr.stats.p50 / mr.stats.p50, tr.cpu.p50 / mr.cpu.p50, t.agreement.image, t.agreement.joints,
-                t.agreement.input_gradient);
-  }
-  std::printf("libtorch targets: MAIF >= 15x faster on mvae128, faster on paper (p50).\n");
+  std::printf("\nlibtorch %s, %d intra-op thread, 1 inter-op thread, batch 1, same weights; BLAS: %s\n",
+              maif::bench::torch_version().c_str(), maif::bench::torch_intra_op_threads(),
+              maif::bench::torch_blas().c_str());
 #else
   std::printf("\nlibtorch not found at configure time: no libtorch comparison.\n");
 #endif
-  std::printf("MAIF target: p99.9 < 500 us at 128x128 (visual term every step). checksum %.6g\n", checksum);
+#ifdef MAIF_BENCH_HAVE_DNNL
+  std::printf("oneDNN %s, one thread, batch 1, same weights; %s (mvae128), %s (paper)\n",
+              maif::bench::dnnl_version().c_str(), dnnl_mv->tuning().c_str(), dnnl_pa->tuning().c_str());
+#else
+  std::printf("oneDNN not found at configure time: no oneDNN comparison.\n");
+#endif
+#ifdef MAIF_BENCH_HAVE_ANCHOR
+  std::printf("\nanchor / MAIF step (the anchor runs only the decoders' forward + input gradient; MAIF the whole step):\n");
+  std::printf("%-14s %-15s %9s %9s %11s %11s %11s   %s\n", "anchor", "model", "wall p50", "wall p99.9", "CPU p50",
+              "CPU p99.9", "agreement (relative: image, joints, dz)", "");
+  for (const AnchorComparison& c : comparisons) {
+    const Row& a = rows[c.anchor_row];
+    const Row& m = rows[c.maif_row];
+    std::printf("%-14s %-15s %8.2fx %9.2fx %10.2fx %10.2fx   %.1e, %.1e, %.1e\n", c.anchor.c_str(), c.model.c_str(),
+                a.stats.p50 / m.stats.p50, a.stats.p999 / m.stats.p999, a.cpu.p50 / m.cpu.p50, a.cpu.p999 / m.cpu.p999,
+                c.agreement.image, c.agreement.joints, c.agreement.input_gradient);
+  }
+  std::printf("targets (issue 14, thread CPU): MAIF step >= 1.5x faster than oneDNN at p50 and p99.9 on both models.\n");
+#endif
+  std::printf("targets (issue 14, thread CPU): >= 80 %% of the FLOP-bound limit at p50 (MAIF %s %.0f %%, %s %.0f %%); "
+              "%s p99.9 <= 300 us (%.1f us).\n",
+              std::string(Mv::name).c_str(), 100.0 * flop_bound_us(mv_macs) / rows[maif_mv_row].cpu.p50,
+              std::string(Pa::name).c_str(), 100.0 * flop_bound_us(pa_macs) / rows[maif_pa_row].cpu.p50,
+              std::string(Mv::name).c_str(), rows[maif_mv_row].cpu.p999);
+  std::printf("checksum %.6g\n", checksum);
 
   nlohmann::ordered_json j;
   j["benchmark"] = "maif-bench";
@@ -428,6 +488,7 @@ int main(int argc, char** argv) {
   j["percentiles"] = "nearest-rank, one steady_clock sample per step";
   j["inputs"] = "closed loop on a decoupled 7-joint plant, paper's five goals 4 s each, fixed synthetic camera and goal images";
   j["peak_gemm_gflops"] = peak;
+  j["flop_bound_limit_us"] = {{std::string(Mv::name), flop_bound_us(mv_macs)}, {std::string(Pa::name), flop_bound_us(pa_macs)}};
   j["mvae128_weights"] = std::string(Mv::weights_file);
   for (const Row& r : rows) {
     nlohmann::ordered_json e;
@@ -452,23 +513,38 @@ int main(int argc, char** argv) {
   }
 #ifdef MAIF_BENCH_HAVE_TORCH
   j["libtorch"]["version"] = maif::bench::torch_version();
+  j["libtorch"]["blas"] = maif::bench::torch_blas();
   j["libtorch"]["intra_op_threads"] = maif::bench::torch_intra_op_threads();
   j["libtorch"]["inter_op_threads"] = 1;
   j["libtorch"]["what"] = "batch 1: both decoders forward with autograd + one backward for dz of <w_v,g_v(z)> + <w_q,g_q(z)>";
-  j["libtorch"]["agreement_tolerance"] = torch_agreement_tolerance;
-  for (const TorchRatio& t : torch_ratios) {
-    const Row& tr = rows[t.torch_row];
-    const Row& mr = rows[t.maif_row];
-    j["libtorch"]["comparisons"].push_back(
-        {{"model", t.model},
-         {"libtorch_p50_us", tr.stats.p50},
-         {"maif_step_p50_us", mr.stats.p50},
-         {"ratio_p50", tr.stats.p50 / mr.stats.p50},
-         {"ratio_thread_cpu_p50", tr.cpu.p50 / mr.cpu.p50},
-         {"agreement_relative", {{"image", t.agreement.image}, {"joints", t.agreement.joints}, {"input_gradient", t.agreement.input_gradient}}}});
-  }
 #else
   j["libtorch"] = nullptr;
+#endif
+#ifdef MAIF_BENCH_HAVE_DNNL
+  j["onednn"]["version"] = maif::bench::dnnl_version();
+  j["onednn"]["tuning"] = {{std::string(Mv::name), dnnl_mv->tuning()}, {std::string(Pa::name), dnnl_pa->tuning()}};
+  j["onednn"]["what"] = "batch 1, one thread: primitives created once, weights reordered once; both decoders forward "
+                        "(inner_product / deconvolution + eltwise post-ops) and backward_data + eltwise backward; "
+                        "activation reorders included";
+#else
+  j["onednn"] = nullptr;
+#endif
+#ifdef MAIF_BENCH_HAVE_ANCHOR
+  j["agreement_tolerance"] = anchor_agreement_tolerance;
+  for (const AnchorComparison& c : comparisons) {
+    const Row& a = rows[c.anchor_row];
+    const Row& m = rows[c.maif_row];
+    j["comparisons"].push_back(
+        {{"anchor", c.anchor},
+         {"model", c.model},
+         {"anchor_p50_us", a.stats.p50},
+         {"maif_step_p50_us", m.stats.p50},
+         {"ratio_p50", a.stats.p50 / m.stats.p50},
+         {"ratio_p99_9", a.stats.p999 / m.stats.p999},
+         {"ratio_thread_cpu_p50", a.cpu.p50 / m.cpu.p50},
+         {"ratio_thread_cpu_p99_9", a.cpu.p999 / m.cpu.p999},
+         {"agreement_relative", {{"image", c.agreement.image}, {"joints", c.agreement.joints}, {"input_gradient", c.agreement.input_gradient}}}});
+  }
 #endif
   return maif::bench::write_json(json_path, j, "maif-bench") ? 0 : 1;
 }

@@ -2,18 +2,21 @@
 // project's default flags, apart from maif_bench.cpp: the only translation unit that sees torch headers.
 #include "torch_decoders.hpp"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 #include <torch/version.h>
 
+#include <climits>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
 #include <utility>
 #include <vector>
 
+#include "decoder_file.hpp"
 #include "maif/nets/safetensors.hpp"
-#include "maif/nets/sha256.hpp"
 
 namespace maif::bench {
 
@@ -135,12 +138,42 @@ void copy_out(const torch::Tensor& t, float* out, std::size_t n) {
 
 }  // namespace
 
+namespace {
+// OpenBLAS's own entry points, looked up at run time: present only when the BLAS that libtorch's
+// libblas.so.3 resolved to is OpenBLAS (Debian's alternatives pick it when libopenblas0-* is installed).
+template <class F>
+F openblas_function(const char* name) {
+  return reinterpret_cast<F>(dlsym(RTLD_DEFAULT, name));
+}
+}  // namespace
+
 void use_one_torch_thread() {
   static std::once_flag once;
   std::call_once(once, [] {
     torch::set_num_threads(1);
     at::set_num_interop_threads(1);
+    // OpenBLAS keeps its own thread pool (OPENBLAS_NUM_THREADS); one thread, as everything else.
+    if (const auto set_threads = openblas_function<void (*)(int)>("openblas_set_num_threads")) set_threads(1);
   });
+}
+
+std::string torch_blas() {
+  // The library the process's sgemm_ (the BLAS symbol libtorch's CPU GEMM calls) comes from.
+  std::string file = "?";
+  Dl_info info{};
+  if (void* sgemm = dlsym(RTLD_DEFAULT, "sgemm_"); sgemm && dladdr(sgemm, &info) && info.dli_fname) {
+    char resolved[PATH_MAX];
+    file = realpath(info.dli_fname, resolved) ? resolved : info.dli_fname;
+  }
+  std::string name = "unknown BLAS";
+  if (const auto config = openblas_function<char* (*)()>("openblas_get_config")) {
+    name = std::string("OpenBLAS (") + config() + ")";
+    if (const auto threads = openblas_function<int (*)()>("openblas_get_num_threads"))
+      name += ", " + std::to_string(threads()) + " thread(s)";
+  } else if (file.find("/blas/") != std::string::npos) {
+    name = "reference BLAS (netlib libblas3)";
+  }
+  return name + ", sgemm_ from " + file;
 }
 
 int torch_intra_op_threads() { return torch::get_num_threads(); }
@@ -156,17 +189,7 @@ TorchDecoders::TorchDecoders(const nets::Architecture& arch, const std::string& 
                              const std::string& expected_sha256)
     : impl_(std::make_unique<Impl>()) {
   const std::string what = "torch decoders: " + weights_path;
-  if (!expected_sha256.empty()) {
-    const std::string sha = nets::sha256_file_hex(weights_path);
-    if (sha != expected_sha256)
-      throw std::runtime_error(what + ": SHA-256 " + sha + ", the generated model header was made from " +
-                               expected_sha256);
-  }
-  nets::SafetensorsFile file = nets::read_safetensors(weights_path);
-  const auto named = file.metadata.find("architecture");
-  if (named == file.metadata.end() || named->second != arch.name)
-    throw std::runtime_error(what + ": architecture '" + (named == file.metadata.end() ? "" : named->second) +
-                             "', expected '" + std::string(arch.name) + "'");
+  nets::SafetensorsFile file = open_decoder_file(arch, weights_path, expected_sha256, what);
   impl_->arch = arch;
   impl_->visual = build_network(arch.visual_decoder, file, what);
   impl_->proprio = build_network(arch.proprio_decoder, file, what);

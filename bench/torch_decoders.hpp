@@ -19,6 +19,9 @@ namespace maif::bench {
 void use_one_torch_thread();
 int torch_intra_op_threads();
 std::string torch_version();  // libtorch's TORCH_VERSION, e.g. "1.13.0"
+// The BLAS libtorch's GEMMs run on, found at run time (which library the process's sgemm_ resolved to;
+// OpenBLAS also names its build and thread count), e.g. "OpenBLAS (...), 1 thread(s), sgemm_ from /usr/...".
+std::string torch_blas();
 
 class TorchDecoders {
  public:
