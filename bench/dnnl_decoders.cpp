@@ -199,6 +199,15 @@ class NetworkBuilder {
     return us[20];
   }
 
+  // A descriptor of `dims` in the layout of `like` (which has other dims): the plain and the channel-
+  // blocked layouts oneDNN's CPU primitives pick for activations.
+  static memory::desc same_layout(const Dims& dims, const memory::desc& like) {
+    const Dims like_dims = like.dims();
+    for (Tag tag : {Tag::nchw, Tag::nhwc, Tag::nChw8c, Tag::nChw16c})
+      if (like == memory::desc(like_dims, memory::data_type::f32, tag)) return {dims, memory::data_type::f32, tag};
+    return {dims, memory::data_type::f32, Tag::nchw};
+  }
+
   static void fill(const memory& m, float value) {
     float* p = static_cast<float*>(m.get_data_handle());
     std::fill(p, p + m.get_desc().get_size() / sizeof(float), value);
@@ -211,9 +220,14 @@ class NetworkBuilder {
     const dnnl::deconvolution_forward::primitive_desc fused(conv_t_desc(d, true), activation_attr(d.activation),
                                                             engine_);
     // Candidate 2: the deconvolution without bias, then a binary add of the bias broadcast over the
-    // plane, in place, with the activation as the binary's post-op.
+    // plane, with the activation as the binary's post-op. Not in place: oneDNN 2.6.3's jit binary gave
+    // wrong results in place on a channel-padded blocked layout (8 channels in 16-blocks, mvae128's
+    // 8x64x64), caught by maif-bench's check against the kernel.
     const dnnl::deconvolution_forward::primitive_desc bare(conv_t_desc(d, false), engine_);
-    const memory bias_plane = user_memory({1, d.out.c, 1, 1}, Tag::nchw, b);
+    // The bias as a 1 x C x 1 x 1 tensor in the destination's own layout: with plain nchw next to a
+    // blocked destination oneDNN 2.6 falls back to its reference binary (~30x slower here).
+    const memory bias_plane = reordered_weights(user_memory({1, d.out.c, 1, 1}, Tag::nchw, b),
+                                                same_layout({1, d.out.c, 1, 1}, bare.dst_desc()));
     const dnnl::binary::primitive_desc add(
         dnnl::binary::desc(algorithm::binary_add, bare.dst_desc(), bias_plane.get_desc(), bare.dst_desc()),
         activation_attr(d.activation), engine_);
@@ -233,7 +247,8 @@ class NetworkBuilder {
                           {{DNNL_ARG_SRC, xb},
                            {DNNL_ARG_WEIGHTS, reordered_weights(user_weights, bare.weights_desc())},
                            {DNNL_ARG_DST, yb}}});
-    binary_ops.push_back({dnnl::binary(add), {{DNNL_ARG_SRC_0, yb}, {DNNL_ARG_SRC_1, bias_plane}, {DNNL_ARG_DST, yb}}});
+    const memory ybias(bare.dst_desc(), engine_);
+    binary_ops.push_back({dnnl::binary(add), {{DNNL_ARG_SRC_0, yb}, {DNNL_ARG_SRC_1, bias_plane}, {DNNL_ARG_DST, ybias}}});
     for (const memory& m : {x, xf, xb}) fill(m, 0.1f);
     const bool use_binary = median_us(binary_ops) < median_us(fused_ops);
 
@@ -242,7 +257,7 @@ class NetworkBuilder {
     if (chosen.size() > (use_binary ? 2u : 1u)) ++n.activation_reorders;
     for (Op& op : chosen) n.forward_ops.push_back(std::move(op));
     n.tuning.push_back(std::string(use_binary ? "binary" : "fused") + " bias");
-    Layer L{d, use_binary ? yb : yf, {}, use_binary ? bare : fused, user_weights};
+    Layer L{d, use_binary ? ybias : yf, {}, use_binary ? bare : fused, user_weights};
     return L;
   }
 
