@@ -242,7 +242,16 @@ inline constexpr int float_lanes = 8;
 #else
 inline constexpr int float_lanes = 4;
 #endif
-typedef float float_vector __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float))));
+typedef float float_vector
+    __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float)), __may_alias__));
+
+// Unaligned whole-vector loads and stores through the vector type itself, not __builtin_memcpy: under
+// -mprefer-vector-width=256 (GCC's default tuning for Intel AVX-512 targets, e.g. -march=native on a
+// Xeon) a 64-byte memcpy is expanded into two 32-byte moves through a stack temporary, and every
+// 64-byte FMA operand then reloads two 32-byte stores (a failed store-to-load forward): the decoder
+// ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
+inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
+inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
 
 template <int NO, int NI, int NT, int N, int J>
 inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
@@ -258,7 +267,7 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
 #pragma GCC unroll 8
         for (int v = 0; v < JV; ++v) {
           if (accumulate) {
-            __builtin_memcpy(&acc[ob][v], out + (o0 + ob) * out_stride + j0 + v * float_lanes, sizeof(float_vector));
+            acc[ob][v] = load_vector(out + (o0 + ob) * out_stride + j0 + v * float_lanes);
           } else {
             acc[ob][v] = float_vector{};
           }
@@ -270,7 +279,7 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
         for (int t = 0; t < NT; ++t) {
           float_vector x[JV];
 #pragma GCC unroll 8
-          for (int v = 0; v < JV; ++v) __builtin_memcpy(&x[v], plane + shift[t] + v * float_lanes, sizeof(float_vector));
+          for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
 #pragma GCC unroll 16
           for (int ob = 0; ob < OB; ++ob) {
             const float_vector wv = float_vector{} + wi[ob * NI * NT + t];
@@ -283,7 +292,7 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
       for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 8
         for (int v = 0; v < JV; ++v)
-          __builtin_memcpy(out + (o0 + ob) * out_stride + j0 + v * float_lanes, &acc[ob][v], sizeof(float_vector));
+          store_vector(out + (o0 + ob) * out_stride + j0 + v * float_lanes, acc[ob][v]);
     }
   }
 }
