@@ -252,6 +252,11 @@ typedef float float_vector
 // ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
 inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
 inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
+// w in every lane. Not float_vector{} + w: x + 0 is not x for x = -0, so the compiler keeps a scalar add
+// on the FMA ports before every broadcast; x - 0 is x for every x (round to nearest), so this folds to a
+// plain broadcast, which the FMA can take from memory. (The products differ only in the sign of a zero
+// product, which never changes a sum that starts at +0.)
+inline float_vector broadcast(float w) { return w - float_vector{}; }
 
 template <int NO, int NI, int NT, int N, int J>
 inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
@@ -282,7 +287,7 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
           for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
 #pragma GCC unroll 16
           for (int ob = 0; ob < OB; ++ob) {
-            const float_vector wv = float_vector{} + wi[ob * NI * NT + t];
+            const float_vector wv = broadcast(wi[ob * NI * NT + t]);
 #pragma GCC unroll 8
             for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
           }
