@@ -42,6 +42,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "maif/kernel/decoder_vector.hpp"
 #include "maif/kernel/layer_desc.hpp"
 
 namespace maif::kernel {
@@ -217,92 +218,6 @@ struct ConvTPlan {
   static constexpr std::size_t scratch_size = fwd_size > vjp_size ? fwd_size : vjp_size;
 };
 
-// Output channels per register block: 8 with AVX-512's 32 vector registers (16 accumulators), 4
-// with the 16 registers of AVX/SSE (8 accumulators), always a divisor of the channel count.
-#if defined(__AVX512F__)
-inline constexpr int max_output_block = 8;
-#else
-inline constexpr int max_output_block = 4;
-#endif
-constexpr int output_block(int n) {
-  for (int b = max_output_block; b > 1; b /= 2)
-    if (n % b == 0) return b;
-  return 1;
-}
-
-#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
-// The float specialisation of shifted_gemm below with GCC/Clang vector extensions: the same sums in
-// the same order, but the accumulators are vector-typed locals, which the compiler keeps in
-// registers (with plain arrays it keeps them on the stack and loads/stores them around every FMA).
-// One vector register holds `lanes` floats; the block is OB outputs x J/lanes vectors.
-#if defined(__AVX512F__)
-inline constexpr int float_lanes = 16;
-#elif defined(__AVX__)
-inline constexpr int float_lanes = 8;
-#else
-inline constexpr int float_lanes = 4;
-#endif
-typedef float float_vector
-    __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float)), __may_alias__));
-
-// Unaligned whole-vector loads and stores through the vector type itself, not __builtin_memcpy: under
-// -mprefer-vector-width=256 (GCC's default tuning for Intel AVX-512 targets, e.g. -march=native on a
-// Xeon) a 64-byte memcpy is expanded into two 32-byte moves through a stack temporary, and every
-// 64-byte FMA operand then reloads two 32-byte stores (a failed store-to-load forward): the decoder
-// ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
-inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
-inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
-// w in every lane. Not float_vector{} + w: x + 0 is not x for x = -0, so the compiler keeps a scalar add
-// on the FMA ports before every broadcast; x - 0 is x for every x (round to nearest), so this folds to a
-// plain broadcast, which the FMA can take from memory. (The products differ only in the sign of a zero
-// product, which never changes a sum that starts at +0.)
-inline float_vector broadcast(float w) { return w - float_vector{}; }
-
-template <int NO, int NI, int NT, int N, int J>
-inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
-  constexpr int OB = output_block(NO);
-  constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
-  for (int o0 = 0; o0 < NO; o0 += OB) {
-    for (int j0 = 0; j0 < N; j0 += J) {
-      float_vector acc[OB][JV];
-#pragma GCC unroll 16
-      for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 8
-        for (int v = 0; v < JV; ++v) {
-          if (accumulate) {
-            acc[ob][v] = load_vector(out + (o0 + ob) * out_stride + j0 + v * float_lanes);
-          } else {
-            acc[ob][v] = float_vector{};
-          }
-        }
-      for (int i = 0; i < NI; ++i) {
-        const float* plane = in + i * in_stride + j0;
-        const float* wi = w + (o0 * NI + i) * NT;
-#pragma GCC unroll 16
-        for (int t = 0; t < NT; ++t) {
-          float_vector x[JV];
-#pragma GCC unroll 8
-          for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
-#pragma GCC unroll 16
-          for (int ob = 0; ob < OB; ++ob) {
-            const float_vector wv = broadcast(wi[ob * NI * NT + t]);
-#pragma GCC unroll 8
-            for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
-          }
-        }
-      }
-#pragma GCC unroll 16
-      for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 8
-        for (int v = 0; v < JV; ++v)
-          store_vector(out + (o0 + ob) * out_stride + j0 + v * float_lanes, acc[ob][v]);
-    }
-  }
-}
-#endif
-
 // out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[(o * NI + i) * NT + t] * in[i * in_stride + j + shift[t]]
 // for o < NO and j < N (N a multiple of J). Block: OB outputs x J values of j; the inputs of
 // a (i, t) pair are loaded once per block and used OB times.
@@ -430,6 +345,13 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && decoder_detail::vector_fully_connected) {
+      decoder_detail::fc_dot_vector<in, out>(std::data(L::weight), x, y);
+      for (std::size_t o = 0; o < out; ++o) y[o] = decoder_detail::activate<A>(y[o] + L::bias[o]);
+      return;
+    }
+#endif
     // Each dot product in `lanes` independent partial sums (a fixed order, so still deterministic):
     // a single running sum is a serial dependency chain the compiler may not reorder.
     constexpr std::size_t lanes = 16, whole = in / lanes * lanes;
@@ -486,6 +408,12 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && decoder_detail::vector_fully_connected) {
+      decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), dy, dx);
+      return;
+    }
+#endif
     for (std::size_t i = 0; i < in; ++i) dx[i] = T(0);
     for (std::size_t o = 0; o < out; ++o) {  // dx += d_o W[o, :]: contiguous rows, no gather
       const float* w = &L::weight[o * in];

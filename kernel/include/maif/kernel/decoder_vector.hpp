@@ -1,0 +1,186 @@
+#pragma once
+// The decoders' register blocking, and the float kernels of the fast path written with GCC/Clang
+// vector extensions (decoder_layers.hpp calls them; MAIF_KERNEL_PORTABLE turns them off):
+//   shifted_gemm_vector  the transposed convolutions' shifted GEMM, the same sums in the same order as
+//                        decoder_layers.hpp's generic shifted_gemm, so every build that has vector
+//                        extensions (the pinned golden builds too) gets the same bits from it;
+//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows. Their sums run in
+//   fc_vjp_vector        another order than the generic loops, so they are used only where AVX2 or
+//                        AVX-512 is enabled (-march builds, maif_kernel_fast), where no golden trace is
+//                        pinned bit for bit: the golden builds are baseline x86-64 and Cortex-M7.
+#include <array>
+#include <cstddef>
+
+namespace maif::kernel::decoder_detail {
+
+// Output channels per register block: 8 with AVX-512's 32 vector registers (16 accumulators), 4
+// with the 16 registers of AVX/SSE (8 accumulators), always a divisor of the channel count.
+#if defined(__AVX512F__)
+inline constexpr int max_output_block = 8;
+#else
+inline constexpr int max_output_block = 4;
+#endif
+constexpr int output_block(int n) {
+  for (int b = max_output_block; b > 1; b /= 2)
+    if (n % b == 0) return b;
+  return 1;
+}
+
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+// One vector register holds `float_lanes` floats. The accumulators are vector-typed locals, which the
+// compiler keeps in registers (with plain arrays it keeps them on the stack and loads/stores them
+// around every FMA).
+#if defined(__AVX512F__)
+inline constexpr int float_lanes = 16;
+#elif defined(__AVX__)
+inline constexpr int float_lanes = 8;
+#else
+inline constexpr int float_lanes = 4;
+#endif
+typedef float float_vector
+    __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float)), __may_alias__));
+
+// Accumulators per register block: half the vector registers, the rest holding inputs and weights.
+inline constexpr int max_accumulators = 2 * max_output_block;
+
+// Unaligned whole-vector loads and stores through the vector type itself, not __builtin_memcpy: under
+// -mprefer-vector-width=256 (GCC's default tuning for Intel AVX-512 targets, e.g. -march=native on a
+// Xeon) a 64-byte memcpy is expanded into two 32-byte moves through a stack temporary, and every
+// 64-byte FMA operand then reloads two 32-byte stores (a failed store-to-load forward): the decoder
+// ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
+inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
+inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
+// w in every lane. Not float_vector{} + w: x + 0 is not x for x = -0, so the compiler keeps a scalar add
+// on the FMA ports before every broadcast; x - 0 is x for every x (round to nearest), so this folds to a
+// plain broadcast, which the FMA can take from memory. (The products differ only in the sign of a zero
+// product, which never changes a sum that starts at +0.)
+inline float_vector broadcast(float w) { return w - float_vector{}; }
+
+// One register block of shifted_gemm_vector: OB outputs x JV vectors of j, at out/in/w already offset
+// to the block's first output and j.
+template <int OB, int JV, int NI, int NT>
+inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                               const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  float_vector acc[OB][JV];
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + v * float_lanes) : float_vector{};
+  for (int i = 0; i < NI; ++i) {
+    const float* plane = in + i * in_stride;
+    const float* wi = w + i * NT;
+#pragma GCC unroll 16
+    for (int t = 0; t < NT; ++t) {
+      float_vector x[JV];
+#pragma GCC unroll 16
+      for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
+#pragma GCC unroll 16
+      for (int ob = 0; ob < OB; ++ob) {
+        const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+#pragma GCC unroll 16
+        for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+}
+
+// The float shifted_gemm (decoder_layers.hpp): blocks of OB = output_block(NO) outputs; J values of j
+// per block when OB fills the accumulators, else wider blocks of j (a layer with one output channel
+// would otherwise run two FMA chains, bound by their latency), then J-wide blocks for the rest.
+template <int NO, int NI, int NT, int N, int J>
+inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  constexpr int OB = output_block(NO);
+  constexpr int JV = J / float_lanes;
+  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
+  constexpr int wide_j = wide_jv * float_lanes;
+  constexpr int wide_end = N / wide_j * wide_j;
+  for (int o0 = 0; o0 < NO; o0 += OB) {
+    float* out_o = out + o0 * out_stride;
+    const float* w_o = w + o0 * NI * NT;
+    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
+      shifted_gemm_block<OB, wide_jv, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+    for (int j0 = wide_end; j0 < N; j0 += J)
+      shifted_gemm_block<OB, JV, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+  }
+}
+
+#if defined(__AVX2__)
+inline constexpr bool vector_fully_connected = true;
+#else
+inline constexpr bool vector_fully_connected = false;
+#endif
+
+// The sum of a vector's lanes, pairwise.
+inline float lane_sum(float_vector v) {
+  float t[float_lanes];
+  store_vector(t, v);
+  for (int w = float_lanes / 2; w > 0; w /= 2)
+    for (int l = 0; l < w; ++l) t[l] += t[l + w];
+  return t[0];
+}
+
+// sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT: R rows at a time, each row's products in one
+// vector of partial sums (R independent FMA chains), x loaded once per R rows.
+template <std::size_t IN, std::size_t OUT>
+inline void fc_dot_vector(const float* w, const float* x, float* sums) {
+  constexpr std::size_t lanes = float_lanes, V = IN / lanes;
+  constexpr std::size_t R = OUT % 8 == 0 ? 8 : OUT % 4 == 0 ? 4 : OUT % 2 == 0 ? 2 : 1;
+  for (std::size_t o0 = 0; o0 < OUT; o0 += R) {
+    float_vector acc[R];
+#pragma GCC unroll 8
+    for (std::size_t r = 0; r < R; ++r) acc[r] = float_vector{};
+    for (std::size_t v = 0; v < V; ++v) {
+      const float_vector xv = load_vector(x + v * lanes);
+#pragma GCC unroll 8
+      for (std::size_t r = 0; r < R; ++r) acc[r] += load_vector(w + (o0 + r) * IN + v * lanes) * xv;
+    }
+    for (std::size_t r = 0; r < R; ++r) {
+      float s = lane_sum(acc[r]);
+      for (std::size_t i = V * lanes; i < IN; ++i) s += w[(o0 + r) * IN + i] * x[i];
+      sums[o0 + r] = s;
+    }
+  }
+}
+
+// dx[i] = sum_o d[o] w[o * IN + i] for i < IN: dx held in registers, C vectors at a time, rows added
+// in descending o. Rows with d[o] == 0 (a ReLU unit that was off) are skipped: their weights are not
+// even read. Descending, because the forward pass just read the rows ascending: the last rows it read
+// are the likeliest still in cache, and the next step's forward starts where this ends (a layer of
+// 256 -> 2048, mvae128's first, holds 2 MiB of weights, about the size of a core's L2).
+template <std::size_t IN, std::size_t OUT>
+inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
+  constexpr std::size_t lanes = float_lanes, V = IN / lanes;
+  constexpr std::size_t C = [] {
+    std::size_t c = static_cast<std::size_t>(max_accumulators);
+    while (c > 1 && V % c != 0) c /= 2;
+    return c;
+  }();
+  for (std::size_t v0 = 0; v0 + C <= V; v0 += C) {
+    float_vector acc[C];
+#pragma GCC unroll 16
+    for (std::size_t c = 0; c < C; ++c) acc[c] = float_vector{};
+    for (std::size_t o = OUT; o-- > 0;) {
+      if (d[o] == 0.0f) continue;
+      const float_vector dv = broadcast(d[o]);
+      const float* row = w + o * IN + v0 * lanes;
+#pragma GCC unroll 16
+      for (std::size_t c = 0; c < C; ++c) acc[c] += load_vector(row + c * lanes) * dv;
+    }
+#pragma GCC unroll 16
+    for (std::size_t c = 0; c < C; ++c) store_vector(dx + (v0 + c) * lanes, acc[c]);
+  }
+  for (std::size_t i = V * lanes; i < IN; ++i) {
+    float s = 0.0f;
+    for (std::size_t o = OUT; o-- > 0;) s += w[o * IN + i] * d[o];
+    dx[i] = s;
+  }
+}
+#endif  // vector extensions
+
+}  // namespace maif::kernel::decoder_detail
