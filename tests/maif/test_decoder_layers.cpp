@@ -150,3 +150,15 @@ TEST_CASE("decoder layer: a transposed convolution scatters each input through t
   CHECK(forward<DecoderPath::reference, HandConvT>(x) == expected);
   CHECK(forward<DecoderPath::fast, HandConvT>(x) == expected);
 }
+
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE) && defined(__AVX2__)
+TEST_CASE("decoder layer: the fast path's own tanh agrees with tanh to 2e-7 on [-2, 20]") {
+  double worst = 0;
+  for (int i = -20000; i <= 200000; ++i) {
+    const float x = static_cast<float>(i) * 1e-4f;
+    const double expected = x > 0 ? std::tanh(static_cast<double>(x)) : 0.0;
+    worst = std::fmax(worst, std::fabs(maif::kernel::decoder_detail::tanh_of_positive_part(x) - expected));
+  }
+  CHECK(worst < 2e-7);
+}
+#endif

@@ -83,6 +83,21 @@ inline T activation_vjp(T y, T dy) {
   }
 }
 
+// The fast path's activation: activate, except that float tanh_relu uses the kernel's own vectorisable
+// tanh where the build has it (decoder_vector.hpp; libm's tanhf is a call per value).
+template <Activation A, class T>
+inline T activate_fast(T x) {
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+  if constexpr (A == Activation::tanh_relu && std::is_same_v<T, float> && unpinned_float_kernels) {
+    return tanh_of_positive_part(x);
+  } else {
+    return activate<A>(x);
+  }
+#else
+  return activate<A>(x);
+#endif
+}
+
 // The element count of a C array or std::array (std::size without <iterator>, which pulls in iostream and locale
 // headers that an embedded toolchain need not ship).
 template <class E, std::size_t Count>
@@ -205,7 +220,10 @@ struct ConvTPlan {
   // accumulators (co planes of fwd_n).
   static constexpr int fwd_n = round_up(G::max_rows * Wp);
   static constexpr std::size_t fwd_padded = static_cast<std::size_t>(G::ci) * Hp * Wp + fwd_n + max_shift;
-  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(G::co) * fwd_n;
+  // Phases computed before their outputs are written (see layer_forward_fast): the s phases of one
+  // row phase py where the build interleaves them, else one.
+  static constexpr int group = interleave_phases ? G::s : 1;
+  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(group) * G::co * fwd_n;
   // VJP: the phase's cotangent planes (co planes of stride vjp_ds, valid values at [front, front + rows*Wp))
   // and the input cotangent accumulators (ci planes of vjp_n, padded coordinates from row lo).
   static constexpr int vjp_n = round_up(G::ih * Wp);
@@ -248,6 +266,49 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
       }
       for (int ob = 0; ob < OB; ++ob)
         for (int jj = 0; jj < J; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
+    }
+  }
+}
+
+// dst[S * b + x] = src[x * Plane + b] for b < Cols, x < Group: a row of Group phases interleaved (the
+// pointers do not alias, which lets the compiler vectorise the interleave).
+template <class T, int S, int Group, std::size_t Plane, int Cols>
+inline void interleave(T* __restrict dst, const T* __restrict src) {
+  for (int b = 0; b < Cols; ++b)
+    for (int x = 0; x < Group; ++x) dst[S * b + x] = src[x * Plane + b];
+}
+
+// The fast forward of one group of a transposed convolution's phases (ConvTPlan::group of them,
+// consecutive px of one py, or a single phase): the group's shifted GEMMs into its phase planes, then
+// bias and activation written to y, the group's phases interleaved, so that a row of y is written
+// contiguously rather than one strided value at a time.
+template <class T, class L, std::size_t R, std::size_t... X>
+inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index_sequence<X...>) {
+  using G = ConvT<L>;
+  using P = ConvTPlan<L>;
+  constexpr auto A = L::desc.activation;
+  constexpr std::size_t plane = static_cast<std::size_t>(G::co) * P::fwd_n;
+  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
+       phase_out + X * plane, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
+       std::data(L::forward_weights) + (R * P::group + X) * G::co * G::ci * P::taps, P::plan[R * P::group + X].shift,
+       false),
+   ...);
+  constexpr auto& first = P::plan[R * P::group];
+  constexpr int cols = P::plan[R * P::group + P::group - 1].cols;  // the group's fewest
+  for (int co = 0; co < G::co; ++co) {
+    const T bias = T(L::bias[co]);
+    // Bias and activation in place over whole phase planes (contiguous, so the loop vectorises; the
+    // padding columns are computed and never read).
+    for (std::size_t x = 0; x < P::group; ++x) {
+      T* p = phase_out + x * plane + static_cast<std::size_t>(co) * P::fwd_n;
+      for (int i = 0; i < first.rows * P::Wp; ++i) p[i] = activate_fast<A>(p[i] + bias);
+    }
+    for (int a = 0; a < first.rows; ++a) {
+      const T* src = phase_out + static_cast<std::size_t>(co) * P::fwd_n + a * P::Wp;
+      T* dst = y + (static_cast<std::size_t>(co) * G::oh + G::s * a + first.py) * G::ow + first.px;
+      interleave<T, G::s, P::group, plane, cols>(dst, src);
+      for (int x = 0; x < P::group; ++x)
+        for (int b = cols; b < P::plan[R * P::group + x].cols; ++b) dst[G::s * b + x] = src[x * plane + b];
     }
   }
 }
@@ -346,9 +407,9 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
-    if constexpr (std::is_same_v<T, float> && decoder_detail::vector_fully_connected) {
+    if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
       decoder_detail::fc_dot_vector<in, out>(std::data(L::weight), x, y);
-      for (std::size_t o = 0; o < out; ++o) y[o] = decoder_detail::activate<A>(y[o] + L::bias[o]);
+      for (std::size_t o = 0; o < out; ++o) y[o] = decoder_detail::activate_fast<A>(y[o] + L::bias[o]);
       return;
     }
 #endif
@@ -370,7 +431,7 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     using G = decoder_detail::ConvT<L>;
     using P = decoder_detail::ConvTPlan<L>;
     T* padded = scratch;                // ci planes of Hp*Wp (+ tail), zero outside the input
-    T* phase_out = scratch + P::fwd_padded;  // co planes of fwd_n
+    T* phase_out = scratch + P::fwd_padded;  // group x co planes of fwd_n
     for (std::size_t i = 0; i < P::fwd_padded; ++i) padded[i] = T(0);
     for (int ci = 0; ci < G::ci; ++ci)
       for (int iy = 0; iy < G::ih; ++iy) {
@@ -378,24 +439,9 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
         const T* src = x + (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
         for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
       }
-    [&]<std::size_t... F>(std::index_sequence<F...>) {
-      (
-          [&] {
-            constexpr auto& ph = P::plan[F];
-            decoder_detail::shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
-                phase_out, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
-                std::data(L::forward_weights) + F * G::co * G::ci * P::taps, ph.shift, false);
-            for (int co = 0; co < G::co; ++co) {
-              const T bias = T(L::bias[co]);
-              for (int a = 0; a < ph.rows; ++a) {
-                const T* src = phase_out + static_cast<std::size_t>(co) * P::fwd_n + a * P::Wp;
-                T* dst = y + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
-                for (int b = 0; b < ph.cols; ++b) dst[G::s * b] = decoder_detail::activate<A>(src[b] + bias);
-              }
-            }
-          }(),
-          ...);
-    }(std::make_index_sequence<P::phases>{});
+    [&]<std::size_t... R>(std::index_sequence<R...>) {
+      (decoder_detail::conv_t_forward_group<T, L, R>(y, padded, phase_out, std::make_index_sequence<P::group>{}), ...);
+    }(std::make_index_sequence<P::phases / P::group>{});
   }
 }
 
@@ -409,7 +455,7 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
-    if constexpr (std::is_same_v<T, float> && decoder_detail::vector_fully_connected) {
+    if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
       decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), dy, dx);
       return;
     }

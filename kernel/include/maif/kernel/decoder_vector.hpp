@@ -4,11 +4,13 @@
 //   shifted_gemm_vector  the transposed convolutions' shifted GEMM, the same sums in the same order as
 //                        decoder_layers.hpp's generic shifted_gemm, so every build that has vector
 //                        extensions (the pinned golden builds too) gets the same bits from it;
-//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows. Their sums run in
-//   fc_vjp_vector        another order than the generic loops, so they are used only where AVX2 or
-//                        AVX-512 is enabled (-march builds, maif_kernel_fast), where no golden trace is
-//                        pinned bit for bit: the golden builds are baseline x86-64 and Cortex-M7.
+//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows, and a tanh
+//   fc_vjp_vector,       without libm. They round differently from the generic loops, so they are used
+//   tanh_of_positive_part only where AVX2 or AVX-512 is enabled (-march builds, maif_kernel_fast), where
+//                        no golden trace is pinned bit for bit: the golden builds are baseline x86-64
+//                        and Cortex-M7.
 #include <array>
+#include <bit>
 #include <cstddef>
 
 namespace maif::kernel::decoder_detail {
@@ -25,6 +27,15 @@ constexpr int output_block(int n) {
     if (n % b == 0) return b;
   return 1;
 }
+
+// Whether a transposed convolution's forward computes the s phases of one output row phase before
+// writing them out interleaved (contiguous rows of y; s - 1 more phase planes of scratch), rather than
+// one phase at a time with strided stores. The same values either way; on in the AVX2 / AVX-512 builds.
+#if defined(__AVX2__) && defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+inline constexpr bool interleave_phases = true;
+#else
+inline constexpr bool interleave_phases = false;
+#endif
 
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
 // One vector register holds `float_lanes` floats. The accumulators are vector-typed locals, which the
@@ -110,11 +121,50 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
   }
 }
 
+// The kernels below round differently from the generic loops (another order of the sums, a tanh of
+// their own): only in AVX2 / AVX-512 builds, where no golden trace pins the bits (the pinned golden
+// builds are baseline x86-64 and Cortex-M7, and must not change).
 #if defined(__AVX2__)
-inline constexpr bool vector_fully_connected = true;
+inline constexpr bool unpinned_float_kernels = true;
 #else
-inline constexpr bool vector_fully_connected = false;
+inline constexpr bool unpinned_float_kernels = false;
 #endif
+
+// tanh(max(x, 0)) in float without libm and without branches, so that a loop of it vectorises: an
+// odd Taylor polynomial below 0.55 (truncated after x^15: error < 3e-8 there), else
+// 1 - 2 / (e^(2x) + 1) with e^(2x) = 2^k e^r, |r| <= ln2 / 2, e^r by its Taylor polynomial to r^7
+// (error < 1e-8); x is clamped at 9, where tanh is 1 in float. Within ~2e-7 of tanhf.
+inline float tanh_of_positive_part(float x) {
+  x = x > 0.0f ? x : 0.0f;
+  x = x < 9.0f ? x : 9.0f;
+  const float x2 = x * x;
+  float p = -929569.0f / 638512875.0f;
+  p = p * x2 + 21844.0f / 6081075.0f;
+  p = p * x2 - 1382.0f / 155925.0f;
+  p = p * x2 + 62.0f / 2835.0f;
+  p = p * x2 - 17.0f / 315.0f;
+  p = p * x2 + 2.0f / 15.0f;
+  p = p * x2 - 1.0f / 3.0f;
+  const float small = x + x * x2 * p;
+  const float y = 2.0f * x;
+  // k = round(y / ln 2) by the 1.5 * 2^23 trick (no float-int conversion, which keeps GCC from
+  // if-converting, hence from vectorising, the selects below).
+  const float shifted = y * 1.44269504f + 12582912.0f;
+  const float kf = shifted - 12582912.0f;
+  const int k = std::bit_cast<int>(shifted) - 0x4B400000;
+  const float r = (y - kf * 0.693145751953125f) - kf * 1.42860682e-6f;  // ln 2 in two parts
+  float e = 1.0f / 5040.0f;
+  e = e * r + 1.0f / 720.0f;
+  e = e * r + 1.0f / 120.0f;
+  e = e * r + 1.0f / 24.0f;
+  e = e * r + 1.0f / 6.0f;
+  e = e * r + 0.5f;
+  e = e * r + 1.0f;
+  e = e * r + 1.0f;
+  const float two_to_k = std::bit_cast<float>((k + 127) << 23);  // 0 <= k <= 26
+  const float big = 1.0f - 2.0f / (e * two_to_k + 1.0f);
+  return x < 0.55f ? small : big;
+}
 
 // The sum of a vector's lanes, pairwise.
 inline float lane_sum(float_vector v) {
