@@ -12,6 +12,7 @@
 #include <array>
 #include <bit>
 #include <cstddef>
+#include <utility>
 
 namespace maif::kernel::decoder_detail {
 
@@ -166,13 +167,41 @@ inline float tanh_of_positive_part(float x) {
   return x < 0.55f ? small : big;
 }
 
-// The sum of a vector's lanes, pairwise.
-inline float lane_sum(float_vector v) {
-  float t[float_lanes];
-  store_vector(t, v);
-  for (int w = float_lanes / 2; w > 0; w /= 2)
-    for (int l = 0; l < w; ++l) t[l] += t[l + w];
-  return t[0];
+// Folding R vectors of partial sums into R totals. Each input vector holds one row's partial sums
+// (segments of S = float_lanes lanes); fold_pair adds the two halves of every segment of a and of b
+// and packs the results (a's segments first, then b's), halving the segment length. log2(R) rounds
+// of it leave R segments of float_lanes / R lanes in one vector, summed lane by lane at the end:
+// R - 1 shuffle pairs and adds for R rows instead of float_lanes - 1 scalar adds for each.
+template <int S, std::size_t... I>
+inline float_vector fold_pair(float_vector a, float_vector b, std::index_sequence<I...>) {
+  // Output lane I: segment I / (S / 2) (a's float_lanes / S segments, then b's), offset I % (S / 2).
+  constexpr int half = S / 2, per_vector = float_lanes / S;
+  const float_vector lo = __builtin_shufflevector(
+      a, b, ((static_cast<int>(I) / half) % per_vector * S + static_cast<int>(I) % half +
+             (static_cast<int>(I) / half >= per_vector ? float_lanes : 0))...);
+  const float_vector hi = __builtin_shufflevector(
+      a, b, ((static_cast<int>(I) / half) % per_vector * S + static_cast<int>(I) % half + half +
+             (static_cast<int>(I) / half >= per_vector ? float_lanes : 0))...);
+  return lo + hi;
+}
+
+// sums[r] = the lanes of acc[r] added, for r < Rows (acc is overwritten). R vectors hold the Rows
+// rows' partial sums in segments of S lanes.
+template <std::size_t Rows, std::size_t R = Rows, int S = float_lanes>
+inline void fold_rows(float_vector* acc, float* sums) {
+  if constexpr (R == 1 || S == 1) {
+    for (std::size_t r = 0; r < Rows; ++r) {
+      const std::size_t vec = r / (static_cast<std::size_t>(float_lanes) / S);
+      const std::size_t first = r % (static_cast<std::size_t>(float_lanes) / S) * S;
+      float s = 0.0f;
+      for (int l = 0; l < S; ++l) s += acc[vec][first + static_cast<std::size_t>(l)];
+      sums[r] = s;
+    }
+  } else {
+    for (std::size_t r = 0; r < R / 2; ++r)
+      acc[r] = fold_pair<S>(acc[2 * r], acc[2 * r + 1], std::make_index_sequence<float_lanes>{});
+    fold_rows<Rows, R / 2, S / 2>(acc, sums);
+  }
 }
 
 // sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT: R rows at a time, each row's products in one
@@ -190,11 +219,9 @@ inline void fc_dot_vector(const float* w, const float* x, float* sums) {
 #pragma GCC unroll 8
       for (std::size_t r = 0; r < R; ++r) acc[r] += load_vector(w + (o0 + r) * IN + v * lanes) * xv;
     }
-    for (std::size_t r = 0; r < R; ++r) {
-      float s = lane_sum(acc[r]);
-      for (std::size_t i = V * lanes; i < IN; ++i) s += w[(o0 + r) * IN + i] * x[i];
-      sums[o0 + r] = s;
-    }
+    fold_rows<R>(acc, sums + o0);
+    for (std::size_t r = 0; r < R; ++r)
+      for (std::size_t i = V * lanes; i < IN; ++i) sums[o0 + r] += w[(o0 + r) * IN + i] * x[i];
   }
 }
 
