@@ -432,13 +432,21 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     using P = decoder_detail::ConvTPlan<L>;
     T* padded = scratch;                // ci planes of Hp*Wp (+ tail), zero outside the input
     T* phase_out = scratch + P::fwd_padded;  // group x co planes of fwd_n
-    for (std::size_t i = 0; i < P::fwd_padded; ++i) padded[i] = T(0);
+    // Each value of the padded copy written once: the input inside, zeros around it and in the tail.
     for (int ci = 0; ci < G::ci; ++ci)
-      for (int iy = 0; iy < G::ih; ++iy) {
-        T* dst = padded + (static_cast<std::size_t>(ci) * P::Hp + iy + P::lo) * P::Wp + P::lo;
+      for (int r = 0; r < P::Hp; ++r) {
+        T* dst = padded + (static_cast<std::size_t>(ci) * P::Hp + r) * P::Wp;
+        const int iy = r - P::lo;
+        if (iy < 0 || iy >= G::ih) {
+          for (int c = 0; c < P::Wp; ++c) dst[c] = T(0);
+          continue;
+        }
         const T* src = x + (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
-        for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
+        for (int c = 0; c < P::lo; ++c) dst[c] = T(0);
+        for (int ix = 0; ix < G::iw; ++ix) dst[P::lo + ix] = src[ix];
+        for (int c = P::lo + G::iw; c < P::Wp; ++c) dst[c] = T(0);
       }
+    for (std::size_t i = static_cast<std::size_t>(G::ci) * P::Hp * P::Wp; i < P::fwd_padded; ++i) padded[i] = T(0);
     [&]<std::size_t... R>(std::index_sequence<R...>) {
       (decoder_detail::conv_t_forward_group<T, L, R>(y, padded, phase_out, std::make_index_sequence<P::group>{}), ...);
     }(std::make_index_sequence<P::phases / P::group>{});
@@ -474,11 +482,22 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     using P = decoder_detail::ConvTPlan<L>;
     T* planes = scratch;                                                // co planes of vjp_ds
     T* dpad = scratch + static_cast<std::size_t>(G::co) * P::vjp_ds;    // ci planes of vjp_n
+    // The planes are zero outside each phase's values. Where every phase has the same rows and
+    // columns, each overwrites exactly the previous one's values, so they are zeroed once.
+    constexpr std::size_t planes_size = static_cast<std::size_t>(G::co) * P::vjp_ds;
+    constexpr bool phases_alike = [] {
+      for (const auto& ph : P::plan)
+        if (ph.rows != G::max_rows || ph.cols != G::max_cols) return false;
+      return true;
+    }();
+    if constexpr (phases_alike)
+      for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
     [&]<std::size_t... F>(std::index_sequence<F...>) {
       (
           [&] {
             constexpr auto& ph = P::plan[F];
-            for (std::size_t i = 0; i < static_cast<std::size_t>(G::co) * P::vjp_ds; ++i) planes[i] = T(0);
+            if constexpr (!phases_alike)
+              for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
             for (int co = 0; co < G::co; ++co)
               for (int a = 0; a < ph.rows; ++a) {
                 const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
