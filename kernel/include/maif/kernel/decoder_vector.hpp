@@ -4,15 +4,15 @@
 //   shifted_gemm_vector  the transposed convolutions' shifted GEMM, the same sums in the same order as
 //                        decoder_layers.hpp's generic shifted_gemm, so every build that has vector
 //                        extensions (the pinned golden builds too) gets the same bits from it;
-//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows, and a tanh
-//   fc_vjp_vector,       without libm. They round differently from the generic loops, so they are used
-//   tanh_of_positive_part only where AVX2 or AVX-512 is enabled (-march builds, maif_kernel_fast), where
-//                        no golden trace is pinned bit for bit: the golden builds are baseline x86-64
-//                        and Cortex-M7.
+//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows, in the generic
+//   fc_vjp_vector        loops' order of every sum (so the same values as those loops built for the
+//                        same target), and a tanh without libm, which rounds differently from tanhf.
+//   tanh_of_positive_part All three only in the unpinned builds (unpinned_build below): the pinned
+//                        golden builds keep the generic loops.
+
 #include <array>
 #include <bit>
 #include <cstddef>
-#include <utility>
 
 namespace maif::kernel::decoder_detail {
 
@@ -29,14 +29,20 @@ constexpr int output_block(int n) {
   return 1;
 }
 
+// The AVX2 / AVX-512 builds with vector extensions (-march builds, maif_kernel_fast), where no golden
+// trace pins the bits (the pinned golden builds are baseline x86-64 and Cortex-M7 and must not change):
+// only there do the kernels that round differently from the generic loops run (the FC kernels and
+// the tanh below, the MAIF step's partial pixel sums), and the layout choices that cost scratch memory.
+#if defined(__AVX2__) && defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+inline constexpr bool unpinned_build = true;
+#else
+inline constexpr bool unpinned_build = false;
+#endif
+
 // Whether a transposed convolution's forward computes the s phases of one output row phase before
 // writing them out interleaved (contiguous rows of y; s - 1 more phase planes of scratch), rather than
-// one phase at a time with strided stores. The same values either way; on in the AVX2 / AVX-512 builds.
-#if defined(__AVX2__) && defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
-inline constexpr bool interleave_phases = true;
-#else
-inline constexpr bool interleave_phases = false;
-#endif
+// one phase at a time with strided stores. The same values either way.
+inline constexpr bool interleave_phases = unpinned_build;
 
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
 // One vector register holds `float_lanes` floats. The accumulators are vector-typed locals, which the
@@ -123,13 +129,8 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
 }
 
 // The kernels below round differently from the generic loops (another order of the sums, a tanh of
-// their own): only in AVX2 / AVX-512 builds, where no golden trace pins the bits (the pinned golden
-// builds are baseline x86-64 and Cortex-M7, and must not change).
-#if defined(__AVX2__)
-inline constexpr bool unpinned_float_kernels = true;
-#else
-inline constexpr bool unpinned_float_kernels = false;
-#endif
+// their own): only in the unpinned builds.
+inline constexpr bool unpinned_float_kernels = unpinned_build;
 
 // tanh(max(x, 0)) in float without libm and without branches, so that a loop of it vectorises: an
 // odd Taylor polynomial below 0.55 (truncated after x^15: error < 3e-8 there), else
@@ -167,69 +168,53 @@ inline float tanh_of_positive_part(float x) {
   return x < 0.55f ? small : big;
 }
 
-// Folding R vectors of partial sums into R totals. Each input vector holds one row's partial sums
-// (segments of S = float_lanes lanes); fold_pair adds the two halves of every segment of a and of b
-// and packs the results (a's segments first, then b's), halving the segment length. log2(R) rounds
-// of it leave R segments of float_lanes / R lanes in one vector, summed lane by lane at the end:
-// R - 1 shuffle pairs and adds for R rows instead of float_lanes - 1 scalar adds for each.
-template <int S, std::size_t... I>
-inline float_vector fold_pair(float_vector a, float_vector b, std::index_sequence<I...>) {
-  // Output lane I: segment I / (S / 2) (a's float_lanes / S segments, then b's), offset I % (S / 2).
-  constexpr int half = S / 2, per_vector = float_lanes / S;
-  const float_vector lo = __builtin_shufflevector(
-      a, b, ((static_cast<int>(I) / half) % per_vector * S + static_cast<int>(I) % half +
-             (static_cast<int>(I) / half >= per_vector ? float_lanes : 0))...);
-  const float_vector hi = __builtin_shufflevector(
-      a, b, ((static_cast<int>(I) / half) % per_vector * S + static_cast<int>(I) % half + half +
-             (static_cast<int>(I) / half >= per_vector ? float_lanes : 0))...);
-  return lo + hi;
-}
+// The fully connected kernels keep the generic loops' order of every sum (decoder_layers.hpp): the
+// forward's 16 interleaved partial sums per dot product (input i into partial sum i % 16), added in
+// order at the end, and the VJP's rows in ascending order. So they differ from the pinned builds only
+// by FMA contraction, as the generic loops compiled for the same target would: the MAIF step's explicit
+// z update amplifies rounding differences near its stability edge (tests/golden's stability-edge test),
+// so a cheaper order (a tree of shuffles for the lane sums, descending rows) is not worth its drift.
+inline constexpr std::size_t fc_partial_sums = 16;
 
-// sums[r] = the lanes of acc[r] added, for r < Rows (acc is overwritten). R vectors hold the Rows
-// rows' partial sums in segments of S lanes.
-template <std::size_t Rows, std::size_t R = Rows, int S = float_lanes>
-inline void fold_rows(float_vector* acc, float* sums) {
-  if constexpr (R == 1 || S == 1) {
-    for (std::size_t r = 0; r < Rows; ++r) {
-      const std::size_t vec = r / (static_cast<std::size_t>(float_lanes) / S);
-      const std::size_t first = r % (static_cast<std::size_t>(float_lanes) / S) * S;
-      float s = 0.0f;
-      for (int l = 0; l < S; ++l) s += acc[vec][first + static_cast<std::size_t>(l)];
-      sums[r] = s;
-    }
-  } else {
-    for (std::size_t r = 0; r < R / 2; ++r)
-      acc[r] = fold_pair<S>(acc[2 * r], acc[2 * r + 1], std::make_index_sequence<float_lanes>{});
-    fold_rows<Rows, R / 2, S / 2>(acc, sums);
-  }
-}
-
-// sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT: R rows at a time, each row's products in one
-// vector of partial sums (R independent FMA chains), x loaded once per R rows.
+// sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT, in the generic loop's order: R rows at a time
+// (R independent FMA chains per partial-sum vector), x loaded once per R rows.
 template <std::size_t IN, std::size_t OUT>
 inline void fc_dot_vector(const float* w, const float* x, float* sums) {
-  constexpr std::size_t lanes = float_lanes, V = IN / lanes;
-  constexpr std::size_t R = OUT % 8 == 0 ? 8 : OUT % 4 == 0 ? 4 : OUT % 2 == 0 ? 2 : 1;
+  constexpr std::size_t lanes = float_lanes, P = fc_partial_sums, LV = P / lanes, whole = IN / P * P;
+  static_assert(P % lanes == 0, "the partial sums fill whole vectors");
+  constexpr std::size_t R = [] {
+    std::size_t r = static_cast<std::size_t>(max_accumulators) / LV;
+    r = r < 8 ? r : 8;
+    while (r > 1 && OUT % r != 0) r /= 2;
+    return r;
+  }();
   for (std::size_t o0 = 0; o0 < OUT; o0 += R) {
-    float_vector acc[R];
+    float_vector acc[R][LV];
 #pragma GCC unroll 8
-    for (std::size_t r = 0; r < R; ++r) acc[r] = float_vector{};
-    for (std::size_t v = 0; v < V; ++v) {
-      const float_vector xv = load_vector(x + v * lanes);
-#pragma GCC unroll 8
-      for (std::size_t r = 0; r < R; ++r) acc[r] += load_vector(w + (o0 + r) * IN + v * lanes) * xv;
-    }
-    fold_rows<R>(acc, sums + o0);
     for (std::size_t r = 0; r < R; ++r)
-      for (std::size_t i = V * lanes; i < IN; ++i) sums[o0 + r] += w[(o0 + r) * IN + i] * x[i];
+#pragma GCC unroll 4
+      for (std::size_t v = 0; v < LV; ++v) acc[r][v] = float_vector{};
+    for (std::size_t i = 0; i < whole; i += P)
+#pragma GCC unroll 4
+      for (std::size_t v = 0; v < LV; ++v) {
+        const float_vector xv = load_vector(x + i + v * lanes);
+#pragma GCC unroll 8
+        for (std::size_t r = 0; r < R; ++r) acc[r][v] += load_vector(w + (o0 + r) * IN + i + v * lanes) * xv;
+      }
+    for (std::size_t r = 0; r < R; ++r) {
+      float part[P];
+      for (std::size_t v = 0; v < LV; ++v) store_vector(part + v * lanes, acc[r][v]);
+      float s = 0.0f;
+      for (std::size_t i = whole; i < IN; ++i) s += w[(o0 + r) * IN + i] * x[i];
+      for (std::size_t l = 0; l < P; ++l) s += part[l];
+      sums[o0 + r] = s;
+    }
   }
 }
 
-// dx[i] = sum_o d[o] w[o * IN + i] for i < IN: dx held in registers, C vectors at a time, rows added
-// in descending o. Rows with d[o] == 0 (a ReLU unit that was off) are skipped: their weights are not
-// even read. Descending, because the forward pass just read the rows ascending: the last rows it read
-// are the likeliest still in cache, and the next step's forward starts where this ends (a layer of
-// 256 -> 2048, mvae128's first, holds 2 MiB of weights, about the size of a core's L2).
+// dx[i] = sum_o d[o] w[o * IN + i] for i < IN, rows in ascending o: dx held in registers, C vectors
+// at a time. Rows with d[o] == 0 (a ReLU unit that was off) are skipped and their weights not even
+// read: adding the zero products would not change any sum, which starts at +0.
 template <std::size_t IN, std::size_t OUT>
 inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
   constexpr std::size_t lanes = float_lanes, V = IN / lanes;
@@ -242,7 +227,7 @@ inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
     float_vector acc[C];
 #pragma GCC unroll 16
     for (std::size_t c = 0; c < C; ++c) acc[c] = float_vector{};
-    for (std::size_t o = OUT; o-- > 0;) {
+    for (std::size_t o = 0; o < OUT; ++o) {
       if (d[o] == 0.0f) continue;
       const float_vector dv = broadcast(d[o]);
       const float* row = w + o * IN + v0 * lanes;
@@ -254,7 +239,7 @@ inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
   }
   for (std::size_t i = V * lanes; i < IN; ++i) {
     float s = 0.0f;
-    for (std::size_t o = OUT; o-- > 0;) s += w[o * IN + i] * d[o];
+    for (std::size_t o = 0; o < OUT; ++o) s += w[o * IN + i] * d[o];
     dx[i] = s;
   }
 }
