@@ -59,7 +59,7 @@ endif()
 
 # maif-bench --json OUT: MAIF step latency (mvae128 at 128x128, the paper's architecture; fast and
 # reference decoder paths) next to PAIF and BPC, multiply-adds and GFLOP/s against an Eigen GEMM peak,
-# and the same decoders in libtorch when it was found. Uses the trained mvae128 model when
+# and the same decoders in libtorch and in oneDNN when they were found. Uses the trained mvae128 model when
 # data/weights/mvae128.safetensors exists, else the random fixture.
 if(TARGET maif_model_mvae128_random AND TARGET maif_model_paper_random)
   add_executable(maif-bench maif_bench.cpp)

@@ -1,5 +1,5 @@
 // maif-bench --json OUT [--steps N] [--paper-steps N] [--reference-steps N] [--torch-steps N]
-//            [--torch-paper-steps N] [--cpu C]
+//            [--torch-paper-steps N] [--dnnl-steps N] [--dnnl-paper-steps N] [--cpu C]
 //
 // Step latency of the MAIF kernel (maif/kernel/maif.hpp) on one core, next to PAIF and BPC, and how
 // close it comes to this core's floating-point peak:
@@ -16,7 +16,11 @@
 //     for dz = d/dz (<w_v, g_v(z)> + <w_q, g_q(z)>), the input-VJP a MAIF step needs. Before any
 //     timing, libtorch's outputs and dz at a fixed z must equal the kernel's fast path within 1e-4
 //     relative (max |difference| / max |value|), else maif-bench exits with an error. Reported as
-//     rows of the same table and as the ratio libtorch p50 / MAIF step p50 per architecture.
+//     rows of the same table and as the ratio libtorch / MAIF step per architecture. The BLAS that
+//     libtorch's GEMMs run on is found at run time and named (torch_decoders.hpp);
+//   - if oneDNN was found at configure time: the same decoders as tuned oneDNN primitives
+//     (dnnl_decoders.hpp), one thread, the same check against the kernel before timing, the same rows
+//     and ratios (issue 14's anchor);
 // Every step is timed alone (steady_clock) while the controller closes the loop around a cheap
 // decoupled 7-joint plant cycling through the paper's five goals (4 s each), so the inputs change
 // every step; the plant runs outside the timed interval. The camera image is a fixed synthetic frame
