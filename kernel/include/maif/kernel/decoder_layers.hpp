@@ -231,8 +231,14 @@ struct ConvTPlan {
   static constexpr int vjp_front = max_shift > vjp_m0 ? max_shift - vjp_m0 : 0;
   static constexpr int vjp_ds =
       vjp_front + (vjp_m0 + vjp_n > G::max_rows * Wp ? vjp_m0 + vjp_n : G::max_rows * Wp);
-  static constexpr std::size_t vjp_size =
-      static_cast<std::size_t>(G::co) * vjp_ds + static_cast<std::size_t>(G::ci) * vjp_n;
+  // The phases whose cotangent planes are held at once: all of them where the VJP runs them as one
+  // GEMM (shifted_gemm_phases_vector: the unpinned builds, layers with at most two output channels,
+  // where one phase's GEMM is too short to pay for its accumulators' loads and stores; on wider
+  // layers the larger scratch cost more than it saved), else one at a time.
+  static constexpr bool vjp_phases_fused = unpinned_build && G::co <= 2;
+  static constexpr int vjp_group = vjp_phases_fused ? phases : 1;
+  static constexpr std::size_t vjp_size = static_cast<std::size_t>(vjp_group) * G::co * vjp_ds +
+                                          static_cast<std::size_t>(G::ci) * vjp_n;
   static constexpr std::size_t scratch_size = fwd_size > vjp_size ? fwd_size : vjp_size;
 };
 
@@ -480,8 +486,35 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     // cotangent is read at m - shift_t, a shifted GEMM over the cotangent planes.
     using G = decoder_detail::ConvT<L>;
     using P = decoder_detail::ConvTPlan<L>;
-    T* planes = scratch;                                                // co planes of vjp_ds
-    T* dpad = scratch + static_cast<std::size_t>(G::co) * P::vjp_ds;    // ci planes of vjp_n
+    T* planes = scratch;                                                          // co planes of vjp_ds
+    T* dpad = scratch + static_cast<std::size_t>(P::vjp_group) * G::co * P::vjp_ds;  // ci planes of vjp_n
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && P::vjp_phases_fused) {
+      // Every phase's cotangent planes first (zero outside its values), then one GEMM over all phases.
+      constexpr std::size_t phase_stride = static_cast<std::size_t>(G::co) * P::vjp_ds;
+      for (std::size_t i = 0; i < P::phases * phase_stride; ++i) planes[i] = T(0);
+      std::array<std::array<int, P::taps>, P::phases> back{};
+      for (int f = 0; f < P::phases; ++f) {
+        const auto& ph = P::plan[f];
+        for (int t = 0; t < P::taps; ++t) back[f][t] = -ph.shift[t];
+        for (int co = 0; co < G::co; ++co)
+          for (int a = 0; a < ph.rows; ++a) {
+            const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
+            T* dst = planes + f * phase_stride + static_cast<std::size_t>(co) * P::vjp_ds + P::vjp_front + a * P::Wp;
+            for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
+          }
+      }
+      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::phases>(
+          dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds, phase_stride, std::data(L::vjp_weights), back);
+      for (int ci = 0; ci < G::ci; ++ci)
+        for (int iy = 0; iy < G::ih; ++iy) {
+          const T* src = dpad + static_cast<std::size_t>(ci) * P::vjp_n + iy * P::Wp + P::lo;
+          T* dst = dx + (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
+          for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
+        }
+      return;
+    }
+#endif
     // The planes are zero outside each phase's values. Where every phase has the same rows and
     // columns, each overwrites exactly the previous one's values, so they are zeroed once.
     constexpr std::size_t planes_size = static_cast<std::size_t>(G::co) * P::vjp_ds;

@@ -168,6 +168,67 @@ inline float tanh_of_positive_part(float x) {
   return x < 0.55f ? small : big;
 }
 
+// All PH phases of a transposed convolution's VJP in one shifted GEMM (the unpinned builds'
+// layer_vjp_fast): out[o][j] = sum over phases F, inputs i, taps t of
+// w[F * phase_w_stride + (o * NI + i) * NT + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]],
+// the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
+// but each register block loads and stores its accumulators once instead of once per phase: a layer
+// with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
+template <int OB, int JV, int NI, int NT, int PH>
+inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                      std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
+                                      const std::array<std::array<int, NT>, PH>& shift) {
+  float_vector acc[OB][JV];
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) acc[ob][v] = float_vector{};
+  for (int f = 0; f < PH; ++f)
+    for (int i = 0; i < NI; ++i) {
+      const float* plane = in + f * phase_stride + i * in_stride;
+      const float* wi = w + f * phase_w_stride + i * NT;
+#pragma GCC unroll 16
+      for (int t = 0; t < NT; ++t) {
+        float_vector x[JV];
+#pragma GCC unroll 16
+        for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + v * float_lanes);
+#pragma GCC unroll 16
+        for (int ob = 0; ob < OB; ++ob) {
+          const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+#pragma GCC unroll 16
+          for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
+        }
+      }
+    }
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+}
+
+template <int NO, int NI, int NT, int N, int J, int PH>
+inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                       std::ptrdiff_t phase_stride, const float* w,
+                                       const std::array<std::array<int, NT>, PH>& shift) {
+  constexpr int OB = output_block(NO);
+  constexpr int JV = J / float_lanes;
+  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
+  constexpr int wide_j = wide_jv * float_lanes;
+  constexpr int wide_end = N / wide_j * wide_j;
+  constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
+  for (int o0 = 0; o0 < NO; o0 += OB) {
+    float* out_o = out + o0 * out_stride;
+    const float* w_o = w + o0 * NI * NT;
+    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
+      shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+                                                         phase_w_stride, shift);
+    for (int j0 = wide_end; j0 < N; j0 += J)
+      shifted_gemm_phases_block<OB, JV, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+                                                    phase_w_stride, shift);
+  }
+}
+
 // The fully connected kernels keep the generic loops' order of every sum (decoder_layers.hpp): the
 // forward's 16 interleaved partial sums per dot product (input i into partial sum i % 16), added in
 // order at the end, and the VJP's rows in ascending order. So they differ from the pinned builds only
