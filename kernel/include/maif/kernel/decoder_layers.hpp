@@ -42,6 +42,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "maif/kernel/decoder_vector.hpp"
 #include "maif/kernel/layer_desc.hpp"
 
 namespace maif::kernel {
@@ -80,6 +81,21 @@ inline T activation_vjp(T y, T dy) {
     static_assert(A == Activation::tanh_relu, "unsupported activation");
     return y > T(0) ? dy * (T(1) - y * y) : T(0);  // y > 0 exactly where the input > 0
   }
+}
+
+// The fast path's activation: activate, except that float tanh_relu uses the kernel's own vectorisable
+// tanh where the build has it (decoder_vector.hpp; libm's tanhf is a call per value).
+template <Activation A, class T>
+inline T activate_fast(T x) {
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+  if constexpr (A == Activation::tanh_relu && std::is_same_v<T, float> && unpinned_float_kernels) {
+    return tanh_of_positive_part(x);
+  } else {
+    return activate<A>(x);
+  }
+#else
+  return activate<A>(x);
+#endif
 }
 
 // The element count of a C array or std::array (std::size without <iterator>, which pulls in iostream and locale
@@ -204,7 +220,10 @@ struct ConvTPlan {
   // accumulators (co planes of fwd_n).
   static constexpr int fwd_n = round_up(G::max_rows * Wp);
   static constexpr std::size_t fwd_padded = static_cast<std::size_t>(G::ci) * Hp * Wp + fwd_n + max_shift;
-  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(G::co) * fwd_n;
+  // Phases computed before their outputs are written (see layer_forward_fast): the s phases of one
+  // row phase py where the build interleaves them, else one.
+  static constexpr int group = interleave_phases ? G::s : 1;
+  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(group) * G::co * fwd_n;
   // VJP: the phase's cotangent planes (co planes of stride vjp_ds, valid values at [front, front + rows*Wp))
   // and the input cotangent accumulators (ci planes of vjp_n, padded coordinates from row lo).
   static constexpr int vjp_n = round_up(G::ih * Wp);
@@ -212,82 +231,16 @@ struct ConvTPlan {
   static constexpr int vjp_front = max_shift > vjp_m0 ? max_shift - vjp_m0 : 0;
   static constexpr int vjp_ds =
       vjp_front + (vjp_m0 + vjp_n > G::max_rows * Wp ? vjp_m0 + vjp_n : G::max_rows * Wp);
-  static constexpr std::size_t vjp_size =
-      static_cast<std::size_t>(G::co) * vjp_ds + static_cast<std::size_t>(G::ci) * vjp_n;
+  // The phases whose cotangent planes are held at once: all of them where the VJP runs them as one
+  // GEMM (shifted_gemm_phases_vector: the unpinned builds, layers with at most two output channels,
+  // where one phase's GEMM is too short to pay for its accumulators' loads and stores; on wider
+  // layers the larger scratch cost more than it saved), else one at a time.
+  static constexpr bool vjp_phases_fused = unpinned_build && G::co <= 2;
+  static constexpr int vjp_group = vjp_phases_fused ? phases : 1;
+  static constexpr std::size_t vjp_size = static_cast<std::size_t>(vjp_group) * G::co * vjp_ds +
+                                          static_cast<std::size_t>(G::ci) * vjp_n;
   static constexpr std::size_t scratch_size = fwd_size > vjp_size ? fwd_size : vjp_size;
 };
-
-// Output channels per register block: 8 with AVX-512's 32 vector registers (16 accumulators), 4
-// with the 16 registers of AVX/SSE (8 accumulators), always a divisor of the channel count.
-#if defined(__AVX512F__)
-inline constexpr int max_output_block = 8;
-#else
-inline constexpr int max_output_block = 4;
-#endif
-constexpr int output_block(int n) {
-  for (int b = max_output_block; b > 1; b /= 2)
-    if (n % b == 0) return b;
-  return 1;
-}
-
-#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
-// The float specialisation of shifted_gemm below with GCC/Clang vector extensions: the same sums in
-// the same order, but the accumulators are vector-typed locals, which the compiler keeps in
-// registers (with plain arrays it keeps them on the stack and loads/stores them around every FMA).
-// One vector register holds `lanes` floats; the block is OB outputs x J/lanes vectors.
-#if defined(__AVX512F__)
-inline constexpr int float_lanes = 16;
-#elif defined(__AVX__)
-inline constexpr int float_lanes = 8;
-#else
-inline constexpr int float_lanes = 4;
-#endif
-typedef float float_vector __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float))));
-
-template <int NO, int NI, int NT, int N, int J>
-inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
-  constexpr int OB = output_block(NO);
-  constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
-  for (int o0 = 0; o0 < NO; o0 += OB) {
-    for (int j0 = 0; j0 < N; j0 += J) {
-      float_vector acc[OB][JV];
-#pragma GCC unroll 16
-      for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 8
-        for (int v = 0; v < JV; ++v) {
-          if (accumulate) {
-            __builtin_memcpy(&acc[ob][v], out + (o0 + ob) * out_stride + j0 + v * float_lanes, sizeof(float_vector));
-          } else {
-            acc[ob][v] = float_vector{};
-          }
-        }
-      for (int i = 0; i < NI; ++i) {
-        const float* plane = in + i * in_stride + j0;
-        const float* wi = w + (o0 * NI + i) * NT;
-#pragma GCC unroll 16
-        for (int t = 0; t < NT; ++t) {
-          float_vector x[JV];
-#pragma GCC unroll 8
-          for (int v = 0; v < JV; ++v) __builtin_memcpy(&x[v], plane + shift[t] + v * float_lanes, sizeof(float_vector));
-#pragma GCC unroll 16
-          for (int ob = 0; ob < OB; ++ob) {
-            const float_vector wv = float_vector{} + wi[ob * NI * NT + t];
-#pragma GCC unroll 8
-            for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
-          }
-        }
-      }
-#pragma GCC unroll 16
-      for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 8
-        for (int v = 0; v < JV; ++v)
-          __builtin_memcpy(out + (o0 + ob) * out_stride + j0 + v * float_lanes, &acc[ob][v], sizeof(float_vector));
-    }
-  }
-}
-#endif
 
 // out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[(o * NI + i) * NT + t] * in[i * in_stride + j + shift[t]]
 // for o < NO and j < N (N a multiple of J). Block: OB outputs x J values of j; the inputs of
@@ -319,6 +272,49 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
       }
       for (int ob = 0; ob < OB; ++ob)
         for (int jj = 0; jj < J; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
+    }
+  }
+}
+
+// dst[S * b + x] = src[x * Plane + b] for b < Cols, x < Group: a row of Group phases interleaved (the
+// pointers do not alias, which lets the compiler vectorise the interleave).
+template <class T, int S, int Group, std::size_t Plane, int Cols>
+inline void interleave(T* __restrict dst, const T* __restrict src) {
+  for (int b = 0; b < Cols; ++b)
+    for (int x = 0; x < Group; ++x) dst[S * b + x] = src[x * Plane + b];
+}
+
+// The fast forward of one group of a transposed convolution's phases (ConvTPlan::group of them,
+// consecutive px of one py, or a single phase): the group's shifted GEMMs into its phase planes, then
+// bias and activation written to y, the group's phases interleaved, so that a row of y is written
+// contiguously rather than one strided value at a time.
+template <class T, class L, std::size_t R, std::size_t... X>
+inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index_sequence<X...>) {
+  using G = ConvT<L>;
+  using P = ConvTPlan<L>;
+  constexpr auto A = L::desc.activation;
+  constexpr std::size_t plane = static_cast<std::size_t>(G::co) * P::fwd_n;
+  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
+       phase_out + X * plane, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
+       std::data(L::forward_weights) + (R * P::group + X) * G::co * G::ci * P::taps, P::plan[R * P::group + X].shift,
+       false),
+   ...);
+  constexpr auto& first = P::plan[R * P::group];
+  constexpr int cols = P::plan[R * P::group + P::group - 1].cols;  // the group's fewest
+  for (int co = 0; co < G::co; ++co) {
+    const T bias = T(L::bias[co]);
+    // Bias and activation in place over whole phase planes (contiguous, so the loop vectorises; the
+    // padding columns are computed and never read).
+    for (std::size_t x = 0; x < P::group; ++x) {
+      T* p = phase_out + x * plane + static_cast<std::size_t>(co) * P::fwd_n;
+      for (int i = 0; i < first.rows * P::Wp; ++i) p[i] = activate_fast<A>(p[i] + bias);
+    }
+    for (int a = 0; a < first.rows; ++a) {
+      const T* src = phase_out + static_cast<std::size_t>(co) * P::fwd_n + a * P::Wp;
+      T* dst = y + (static_cast<std::size_t>(co) * G::oh + G::s * a + first.py) * G::ow + first.px;
+      interleave<T, G::s, P::group, plane, cols>(dst, src);
+      for (int x = 0; x < P::group; ++x)
+        for (int b = cols; b < P::plan[R * P::group + x].cols; ++b) dst[G::s * b + x] = src[x * plane + b];
     }
   }
 }
@@ -416,6 +412,13 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
+      decoder_detail::fc_dot_vector<in, out>(std::data(L::weight), x, y);
+      for (std::size_t o = 0; o < out; ++o) y[o] = decoder_detail::activate_fast<A>(y[o] + L::bias[o]);
+      return;
+    }
+#endif
     // Each dot product in `lanes` independent partial sums (a fixed order, so still deterministic):
     // a single running sum is a serial dependency chain the compiler may not reorder.
     constexpr std::size_t lanes = 16, whole = in / lanes * lanes;
@@ -434,32 +437,25 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     using G = decoder_detail::ConvT<L>;
     using P = decoder_detail::ConvTPlan<L>;
     T* padded = scratch;                // ci planes of Hp*Wp (+ tail), zero outside the input
-    T* phase_out = scratch + P::fwd_padded;  // co planes of fwd_n
-    for (std::size_t i = 0; i < P::fwd_padded; ++i) padded[i] = T(0);
+    T* phase_out = scratch + P::fwd_padded;  // group x co planes of fwd_n
+    // Each value of the padded copy written once: the input inside, zeros around it and in the tail.
     for (int ci = 0; ci < G::ci; ++ci)
-      for (int iy = 0; iy < G::ih; ++iy) {
-        T* dst = padded + (static_cast<std::size_t>(ci) * P::Hp + iy + P::lo) * P::Wp + P::lo;
+      for (int r = 0; r < P::Hp; ++r) {
+        T* dst = padded + (static_cast<std::size_t>(ci) * P::Hp + r) * P::Wp;
+        const int iy = r - P::lo;
+        if (iy < 0 || iy >= G::ih) {
+          for (int c = 0; c < P::Wp; ++c) dst[c] = T(0);
+          continue;
+        }
         const T* src = x + (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
-        for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
+        for (int c = 0; c < P::lo; ++c) dst[c] = T(0);
+        for (int ix = 0; ix < G::iw; ++ix) dst[P::lo + ix] = src[ix];
+        for (int c = P::lo + G::iw; c < P::Wp; ++c) dst[c] = T(0);
       }
-    [&]<std::size_t... F>(std::index_sequence<F...>) {
-      (
-          [&] {
-            constexpr auto& ph = P::plan[F];
-            decoder_detail::shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
-                phase_out, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
-                std::data(L::forward_weights) + F * G::co * G::ci * P::taps, ph.shift, false);
-            for (int co = 0; co < G::co; ++co) {
-              const T bias = T(L::bias[co]);
-              for (int a = 0; a < ph.rows; ++a) {
-                const T* src = phase_out + static_cast<std::size_t>(co) * P::fwd_n + a * P::Wp;
-                T* dst = y + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
-                for (int b = 0; b < ph.cols; ++b) dst[G::s * b] = decoder_detail::activate<A>(src[b] + bias);
-              }
-            }
-          }(),
-          ...);
-    }(std::make_index_sequence<P::phases>{});
+    for (std::size_t i = static_cast<std::size_t>(G::ci) * P::Hp * P::Wp; i < P::fwd_padded; ++i) padded[i] = T(0);
+    [&]<std::size_t... R>(std::index_sequence<R...>) {
+      (decoder_detail::conv_t_forward_group<T, L, R>(y, padded, phase_out, std::make_index_sequence<P::group>{}), ...);
+    }(std::make_index_sequence<P::phases / P::group>{});
   }
 }
 
@@ -472,6 +468,12 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
+      decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), dy, dx);
+      return;
+    }
+#endif
     for (std::size_t i = 0; i < in; ++i) dx[i] = T(0);
     for (std::size_t o = 0; o < out; ++o) {  // dx += d_o W[o, :]: contiguous rows, no gather
       const float* w = &L::weight[o * in];
@@ -484,13 +486,51 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     // cotangent is read at m - shift_t, a shifted GEMM over the cotangent planes.
     using G = decoder_detail::ConvT<L>;
     using P = decoder_detail::ConvTPlan<L>;
-    T* planes = scratch;                                                // co planes of vjp_ds
-    T* dpad = scratch + static_cast<std::size_t>(G::co) * P::vjp_ds;    // ci planes of vjp_n
+    T* planes = scratch;                                                          // co planes of vjp_ds
+    T* dpad = scratch + static_cast<std::size_t>(P::vjp_group) * G::co * P::vjp_ds;  // ci planes of vjp_n
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && P::vjp_phases_fused) {
+      // Every phase's cotangent planes first (zero outside its values), then one GEMM over all phases.
+      constexpr std::size_t phase_stride = static_cast<std::size_t>(G::co) * P::vjp_ds;
+      for (std::size_t i = 0; i < P::phases * phase_stride; ++i) planes[i] = T(0);
+      std::array<std::array<int, P::taps>, P::phases> back{};
+      for (int f = 0; f < P::phases; ++f) {
+        const auto& ph = P::plan[f];
+        for (int t = 0; t < P::taps; ++t) back[f][t] = -ph.shift[t];
+        for (int co = 0; co < G::co; ++co)
+          for (int a = 0; a < ph.rows; ++a) {
+            const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
+            T* dst = planes + f * phase_stride + static_cast<std::size_t>(co) * P::vjp_ds + P::vjp_front + a * P::Wp;
+            for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
+          }
+      }
+      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::phases>(
+          dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds, phase_stride, std::data(L::vjp_weights), back);
+      for (int ci = 0; ci < G::ci; ++ci)
+        for (int iy = 0; iy < G::ih; ++iy) {
+          const T* src = dpad + static_cast<std::size_t>(ci) * P::vjp_n + iy * P::Wp + P::lo;
+          T* dst = dx + (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
+          for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
+        }
+      return;
+    }
+#endif
+    // The planes are zero outside each phase's values. Where every phase has the same rows and
+    // columns, each overwrites exactly the previous one's values, so they are zeroed once.
+    constexpr std::size_t planes_size = static_cast<std::size_t>(G::co) * P::vjp_ds;
+    constexpr bool phases_alike = [] {
+      for (const auto& ph : P::plan)
+        if (ph.rows != G::max_rows || ph.cols != G::max_cols) return false;
+      return true;
+    }();
+    if constexpr (phases_alike)
+      for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
     [&]<std::size_t... F>(std::index_sequence<F...>) {
       (
           [&] {
             constexpr auto& ph = P::plan[F];
-            for (std::size_t i = 0; i < static_cast<std::size_t>(G::co) * P::vjp_ds; ++i) planes[i] = T(0);
+            if constexpr (!phases_alike)
+              for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
             for (int co = 0; co < G::co; ++co)
               for (int a = 0; a < ph.rows; ++a) {
                 const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;

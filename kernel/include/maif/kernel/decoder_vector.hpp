@@ -1,0 +1,309 @@
+#pragma once
+// The decoders' register blocking, and the float kernels of the fast path written with GCC/Clang
+// vector extensions (decoder_layers.hpp calls them; MAIF_KERNEL_PORTABLE turns them off):
+//   shifted_gemm_vector  the transposed convolutions' shifted GEMM, the same sums in the same order as
+//                        decoder_layers.hpp's generic shifted_gemm, so every build that has vector
+//                        extensions (the pinned golden builds too) gets the same bits from it;
+//   fc_dot_vector,       fully connected forward and VJP, register-blocked over rows, in the generic
+//   fc_vjp_vector        loops' order of every sum (so the same values as those loops built for the
+//                        same target), and a tanh without libm, which rounds differently from tanhf.
+//   tanh_of_positive_part All three only in the unpinned builds (unpinned_build below): the pinned
+//                        golden builds keep the generic loops.
+
+#include <array>
+#include <bit>
+#include <cstddef>
+
+namespace maif::kernel::decoder_detail {
+
+// Output channels per register block: 8 with AVX-512's 32 vector registers (16 accumulators), 4
+// with the 16 registers of AVX/SSE (8 accumulators), always a divisor of the channel count.
+#if defined(__AVX512F__)
+inline constexpr int max_output_block = 8;
+#else
+inline constexpr int max_output_block = 4;
+#endif
+constexpr int output_block(int n) {
+  for (int b = max_output_block; b > 1; b /= 2)
+    if (n % b == 0) return b;
+  return 1;
+}
+
+// The AVX2 / AVX-512 builds with vector extensions (-march builds, maif_kernel_fast), where no golden
+// trace pins the bits (the pinned golden builds are baseline x86-64 and Cortex-M7 and must not change):
+// only there do the kernels that round differently from the generic loops run (the FC kernels and
+// the tanh below, the MAIF step's partial pixel sums), and the layout choices that cost scratch memory.
+#if defined(__AVX2__) && defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+inline constexpr bool unpinned_build = true;
+#else
+inline constexpr bool unpinned_build = false;
+#endif
+
+// Whether a transposed convolution's forward computes the s phases of one output row phase before
+// writing them out interleaved (contiguous rows of y; s - 1 more phase planes of scratch), rather than
+// one phase at a time with strided stores. The same values either way.
+inline constexpr bool interleave_phases = unpinned_build;
+
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+// One vector register holds `float_lanes` floats. The accumulators are vector-typed locals, which the
+// compiler keeps in registers (with plain arrays it keeps them on the stack and loads/stores them
+// around every FMA).
+#if defined(__AVX512F__)
+inline constexpr int float_lanes = 16;
+#elif defined(__AVX__)
+inline constexpr int float_lanes = 8;
+#else
+inline constexpr int float_lanes = 4;
+#endif
+typedef float float_vector
+    __attribute__((vector_size(float_lanes * sizeof(float)), aligned(alignof(float)), __may_alias__));
+
+// Accumulators per register block: half the vector registers, the rest holding inputs and weights.
+inline constexpr int max_accumulators = 2 * max_output_block;
+
+// Unaligned whole-vector loads and stores through the vector type itself, not __builtin_memcpy: under
+// -mprefer-vector-width=256 (GCC's default tuning for Intel AVX-512 targets, e.g. -march=native on a
+// Xeon) a 64-byte memcpy is expanded into two 32-byte moves through a stack temporary, and every
+// 64-byte FMA operand then reloads two 32-byte stores (a failed store-to-load forward): the decoder
+// ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
+inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
+inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
+// w in every lane. Not float_vector{} + w: x + 0 is not x for x = -0, so the compiler keeps a scalar add
+// on the FMA ports before every broadcast; x - 0 is x for every x (round to nearest), so this folds to a
+// plain broadcast, which the FMA can take from memory. (The products differ only in the sign of a zero
+// product, which never changes a sum that starts at +0.)
+inline float_vector broadcast(float w) { return w - float_vector{}; }
+
+// One register block of shifted_gemm_vector: OB outputs x JV vectors of j, at out/in/w already offset
+// to the block's first output and j.
+template <int OB, int JV, int NI, int NT>
+inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                               const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  float_vector acc[OB][JV];
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + v * float_lanes) : float_vector{};
+  for (int i = 0; i < NI; ++i) {
+    const float* plane = in + i * in_stride;
+    const float* wi = w + i * NT;
+#pragma GCC unroll 16
+    for (int t = 0; t < NT; ++t) {
+      float_vector x[JV];
+#pragma GCC unroll 16
+      for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
+#pragma GCC unroll 16
+      for (int ob = 0; ob < OB; ++ob) {
+        const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+#pragma GCC unroll 16
+        for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
+      }
+    }
+  }
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+}
+
+// The float shifted_gemm (decoder_layers.hpp): blocks of OB = output_block(NO) outputs; J values of j
+// per block when OB fills the accumulators, else wider blocks of j (a layer with one output channel
+// would otherwise run two FMA chains, bound by their latency), then J-wide blocks for the rest.
+template <int NO, int NI, int NT, int N, int J>
+inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  constexpr int OB = output_block(NO);
+  constexpr int JV = J / float_lanes;
+  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
+  constexpr int wide_j = wide_jv * float_lanes;
+  constexpr int wide_end = N / wide_j * wide_j;
+  for (int o0 = 0; o0 < NO; o0 += OB) {
+    float* out_o = out + o0 * out_stride;
+    const float* w_o = w + o0 * NI * NT;
+    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
+      shifted_gemm_block<OB, wide_jv, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+    for (int j0 = wide_end; j0 < N; j0 += J)
+      shifted_gemm_block<OB, JV, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+  }
+}
+
+// The kernels below round differently from the generic loops (another order of the sums, a tanh of
+// their own): only in the unpinned builds.
+inline constexpr bool unpinned_float_kernels = unpinned_build;
+
+// tanh(max(x, 0)) in float without libm and without branches, so that a loop of it vectorises: an
+// odd Taylor polynomial below 0.55 (truncated after x^15: error < 3e-8 there), else
+// 1 - 2 / (e^(2x) + 1) with e^(2x) = 2^k e^r, |r| <= ln2 / 2, e^r by its Taylor polynomial to r^7
+// (error < 1e-8); x is clamped at 9, where tanh is 1 in float. Within ~2e-7 of tanhf.
+inline float tanh_of_positive_part(float x) {
+  x = x > 0.0f ? x : 0.0f;
+  x = x < 9.0f ? x : 9.0f;
+  const float x2 = x * x;
+  float p = -929569.0f / 638512875.0f;
+  p = p * x2 + 21844.0f / 6081075.0f;
+  p = p * x2 - 1382.0f / 155925.0f;
+  p = p * x2 + 62.0f / 2835.0f;
+  p = p * x2 - 17.0f / 315.0f;
+  p = p * x2 + 2.0f / 15.0f;
+  p = p * x2 - 1.0f / 3.0f;
+  const float small = x + x * x2 * p;
+  const float y = 2.0f * x;
+  // k = round(y / ln 2) by the 1.5 * 2^23 trick (no float-int conversion, which keeps GCC from
+  // if-converting, hence from vectorising, the selects below).
+  const float shifted = y * 1.44269504f + 12582912.0f;
+  const float kf = shifted - 12582912.0f;
+  const int k = std::bit_cast<int>(shifted) - 0x4B400000;
+  const float r = (y - kf * 0.693145751953125f) - kf * 1.42860682e-6f;  // ln 2 in two parts
+  float e = 1.0f / 5040.0f;
+  e = e * r + 1.0f / 720.0f;
+  e = e * r + 1.0f / 120.0f;
+  e = e * r + 1.0f / 24.0f;
+  e = e * r + 1.0f / 6.0f;
+  e = e * r + 0.5f;
+  e = e * r + 1.0f;
+  e = e * r + 1.0f;
+  const float two_to_k = std::bit_cast<float>((k + 127) << 23);  // 0 <= k <= 26
+  const float big = 1.0f - 2.0f / (e * two_to_k + 1.0f);
+  return x < 0.55f ? small : big;
+}
+
+// All PH phases of a transposed convolution's VJP in one shifted GEMM (the unpinned builds'
+// layer_vjp_fast): out[o][j] = sum over phases F, inputs i, taps t of
+// w[F * phase_w_stride + (o * NI + i) * NT + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]],
+// the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
+// but each register block loads and stores its accumulators once instead of once per phase: a layer
+// with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
+template <int OB, int JV, int NI, int NT, int PH>
+inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                      std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
+                                      const std::array<std::array<int, NT>, PH>& shift) {
+  float_vector acc[OB][JV];
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) acc[ob][v] = float_vector{};
+  for (int f = 0; f < PH; ++f)
+    for (int i = 0; i < NI; ++i) {
+      const float* plane = in + f * phase_stride + i * in_stride;
+      const float* wi = w + f * phase_w_stride + i * NT;
+#pragma GCC unroll 16
+      for (int t = 0; t < NT; ++t) {
+        float_vector x[JV];
+#pragma GCC unroll 16
+        for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + v * float_lanes);
+#pragma GCC unroll 16
+        for (int ob = 0; ob < OB; ++ob) {
+          const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+#pragma GCC unroll 16
+          for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
+        }
+      }
+    }
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+}
+
+template <int NO, int NI, int NT, int N, int J, int PH>
+inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                       std::ptrdiff_t phase_stride, const float* w,
+                                       const std::array<std::array<int, NT>, PH>& shift) {
+  constexpr int OB = output_block(NO);
+  constexpr int JV = J / float_lanes;
+  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
+  constexpr int wide_j = wide_jv * float_lanes;
+  constexpr int wide_end = N / wide_j * wide_j;
+  constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
+  for (int o0 = 0; o0 < NO; o0 += OB) {
+    float* out_o = out + o0 * out_stride;
+    const float* w_o = w + o0 * NI * NT;
+    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
+      shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+                                                         phase_w_stride, shift);
+    for (int j0 = wide_end; j0 < N; j0 += J)
+      shifted_gemm_phases_block<OB, JV, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+                                                    phase_w_stride, shift);
+  }
+}
+
+// The fully connected kernels keep the generic loops' order of every sum (decoder_layers.hpp): the
+// forward's 16 interleaved partial sums per dot product (input i into partial sum i % 16), added in
+// order at the end, and the VJP's rows in ascending order. So they differ from the pinned builds only
+// by FMA contraction, as the generic loops compiled for the same target would: the MAIF step's explicit
+// z update amplifies rounding differences near its stability edge (tests/golden's stability-edge test),
+// so a cheaper order (a tree of shuffles for the lane sums, descending rows) is not worth its drift.
+inline constexpr std::size_t fc_partial_sums = 16;
+
+// sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT, in the generic loop's order: R rows at a time
+// (R independent FMA chains per partial-sum vector), x loaded once per R rows.
+template <std::size_t IN, std::size_t OUT>
+inline void fc_dot_vector(const float* w, const float* x, float* sums) {
+  constexpr std::size_t lanes = float_lanes, P = fc_partial_sums, LV = P / lanes, whole = IN / P * P;
+  static_assert(P % lanes == 0, "the partial sums fill whole vectors");
+  constexpr std::size_t R = [] {
+    std::size_t r = static_cast<std::size_t>(max_accumulators) / LV;
+    r = r < 8 ? r : 8;
+    while (r > 1 && OUT % r != 0) r /= 2;
+    return r;
+  }();
+  for (std::size_t o0 = 0; o0 < OUT; o0 += R) {
+    float_vector acc[R][LV];
+#pragma GCC unroll 8
+    for (std::size_t r = 0; r < R; ++r)
+#pragma GCC unroll 4
+      for (std::size_t v = 0; v < LV; ++v) acc[r][v] = float_vector{};
+    for (std::size_t i = 0; i < whole; i += P)
+#pragma GCC unroll 4
+      for (std::size_t v = 0; v < LV; ++v) {
+        const float_vector xv = load_vector(x + i + v * lanes);
+#pragma GCC unroll 8
+        for (std::size_t r = 0; r < R; ++r) acc[r][v] += load_vector(w + (o0 + r) * IN + i + v * lanes) * xv;
+      }
+    for (std::size_t r = 0; r < R; ++r) {
+      float part[P];
+      for (std::size_t v = 0; v < LV; ++v) store_vector(part + v * lanes, acc[r][v]);
+      float s = 0.0f;
+      for (std::size_t i = whole; i < IN; ++i) s += w[(o0 + r) * IN + i] * x[i];
+      for (std::size_t l = 0; l < P; ++l) s += part[l];
+      sums[o0 + r] = s;
+    }
+  }
+}
+
+// dx[i] = sum_o d[o] w[o * IN + i] for i < IN, rows in ascending o: dx held in registers, C vectors
+// at a time. Rows with d[o] == 0 (a ReLU unit that was off) are skipped and their weights not even
+// read: adding the zero products would not change any sum, which starts at +0.
+template <std::size_t IN, std::size_t OUT>
+inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
+  constexpr std::size_t lanes = float_lanes, V = IN / lanes;
+  constexpr std::size_t C = [] {
+    std::size_t c = static_cast<std::size_t>(max_accumulators);
+    while (c > 1 && V % c != 0) c /= 2;
+    return c;
+  }();
+  for (std::size_t v0 = 0; v0 + C <= V; v0 += C) {
+    float_vector acc[C];
+#pragma GCC unroll 16
+    for (std::size_t c = 0; c < C; ++c) acc[c] = float_vector{};
+    for (std::size_t o = 0; o < OUT; ++o) {
+      if (d[o] == 0.0f) continue;
+      const float_vector dv = broadcast(d[o]);
+      const float* row = w + o * IN + v0 * lanes;
+#pragma GCC unroll 16
+      for (std::size_t c = 0; c < C; ++c) acc[c] += load_vector(row + c * lanes) * dv;
+    }
+#pragma GCC unroll 16
+    for (std::size_t c = 0; c < C; ++c) store_vector(dx + (v0 + c) * lanes, acc[c]);
+  }
+  for (std::size_t i = V * lanes; i < IN; ++i) {
+    float s = 0.0f;
+    for (std::size_t o = 0; o < OUT; ++o) s += w[o * IN + i] * d[o];
+    dx[i] = s;
+  }
+}
+#endif  // vector extensions
+
+}  // namespace maif::kernel::decoder_detail
