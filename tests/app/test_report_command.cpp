@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "run_maif.hpp"
 
 using maif::test::run_maif;
@@ -22,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("maif_report_test_" + name);
+  const fs::path p = maif::test::scratch_dir("maif_report_test_" + name);  // per process: CI runs may overlap
   fs::remove_all(p);
   return p;
 }

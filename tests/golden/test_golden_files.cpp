@@ -14,6 +14,7 @@
 #include <sys/wait.h>
 #include <vector>
 
+#include "scratch_dir.hpp"
 #include "golden_check.hpp"
 #include "golden_record.hpp"
 #include "maif/model/fixture32.h"
@@ -28,7 +29,7 @@ std::vector<unsigned char> read_bytes(const std::string& path) {
 }
 
 std::string write_bytes(const std::string& name, const std::vector<unsigned char>& bytes) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("maif_golden_test_" + name)).string();
+  const std::string path = (maif::test::scratch_dir("maif_golden_test_" + name)).string();
   std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
                                                static_cast<std::streamsize>(bytes.size()));
   return path;

@@ -9,13 +9,14 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "scratch_dir.hpp"
 #include "maif/plant/arm_description.hpp"
 
 using namespace maif::plant;
 
 namespace {
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / ("maif_test_" + name + ".urdf");
+  const auto path = maif::test::scratch_dir("maif_test_" + name) += ".urdf";
   std::ofstream(path) << text;
   return path.string();
 }
