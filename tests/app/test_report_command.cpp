@@ -23,7 +23,11 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path temp(const std::string& name) {
-  const fs::path p = maif::test::scratch_dir("maif_report_test_" + name);  // per process: CI runs may overlap
+  // Under a per-process directory (two CI runs may overlap on one machine); the name keeps its
+  // extension (chromium writes a screenshot only to a .png name).
+  const fs::path root = maif::test::scratch_dir("maif_report_test");
+  fs::create_directories(root);
+  const fs::path p = root / name;
   fs::remove_all(p);
   return p;
 }
