@@ -18,6 +18,7 @@ option(MAIF_BUILD_TESTS "Build the doctest suite" ON)
 option(MAIF_BUILD_BENCH "Build the benchmarks" ON)
 option(MAIF_BUILD_NETS "Build the MVAE trainer (nets/) and the codegen" ON)
 option(MAIF_FUZZ "Build the libFuzzer targets of tests/fuzz (target maif_fuzzers; clang only)" OFF)
+option(MAIF_TSAN "Build with ThreadSanitizer (the threaded suites, label tsan)" OFF)
 
 # Warnings apply to our own targets only (through this interface library), never to system headers.
 add_library(maif_warnings INTERFACE)
@@ -26,6 +27,10 @@ target_compile_options(maif_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL
 if(MAIF_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(MAIF_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 # Fuzzing: everything is instrumented for libFuzzer's coverage and checked by ASan + UBSan; only the
 # fuzz targets link libFuzzer's main (tests/fuzz/CMakeLists.txt).

@@ -9,3 +9,11 @@ maif_add_doctest(NAME nets_trainer_test SOURCES trainer_test.cpp LIBS maif_nets)
 add_library(nets_architecture_freestanding_check OBJECT architecture_freestanding.cpp)
 target_link_libraries(nets_architecture_freestanding_check PRIVATE maif_warnings maif_nets_architecture)
 target_compile_options(nets_architecture_freestanding_check PRIVATE -fno-exceptions -fno-rtti)
+
+# ThreadSanitizer (MAIF_TSAN, its own tree in `.ci/setup test`): the trainer's worker pool. The
+# determinism case runs two workers through whole epochs, a resume and a second run; the other cases
+# add nothing threaded and take minutes under TSan.
+if(MAIF_TSAN)
+  add_test(NAME nets_trainer_tsan COMMAND nets_trainer_test "--test-case=same seed and thread count*")
+  set_tests_properties(nets_trainer_tsan PROPERTIES LABELS tsan ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+endif()
