@@ -103,19 +103,7 @@ std::string record_fixed_file(const std::string& path, const RecordOptions& o) {
     }
     plant.advance(torque.data(), dt);
   }
-  out.write(trailer_magic);
-  const std::uint32_t crc = out.crc();
-  out.write(crc);
-  const bool ok = !out.failed() && std::fflush(f) == 0;
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    return "cannot write " + tmp;
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return "cannot rename " + tmp + " to " + path;
-  }
-  return {};
+  return finish_golden_file(out, f, tmp, path);
 }
 
 }  // namespace maif::golden

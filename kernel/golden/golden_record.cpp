@@ -234,6 +234,10 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
     }
     plant.advance(torque, dt);
   }
+  return finish_golden_file(out, f, tmp, path);
+}
+
+std::string finish_golden_file(WordWriter& out, std::FILE* f, const std::string& tmp, const std::string& path) {
   out.write(trailer_magic);
   const std::uint32_t crc = out.crc();
   out.write(crc);

@@ -8,6 +8,7 @@
 // steps. Same options -> same file bytes. Host only (it allocates and uses libm for the frames; the
 // stored bits are all a check reads).
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "golden_format.hpp"
@@ -34,5 +35,9 @@ bool standard_options(const std::string& name, RecordOptions& out);
 // Writes `path` atomically (a temporary name, renamed when complete). Empty string on success, else
 // a one-line reason.
 std::string record_file(const std::string& path, const RecordOptions& options);
+
+// The end of every recorder (float and fixed-point): the trailer and CRC after the steps, then close
+// and rename `tmp` to `path`; on any failure `tmp` is removed. Empty string on success, else a reason.
+std::string finish_golden_file(WordWriter& out, std::FILE* f, const std::string& tmp, const std::string& path);
 
 }  // namespace maif::golden
