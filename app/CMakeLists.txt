@@ -1,20 +1,28 @@
 # app/: the closed loop as a library (maif_app: the loop, the controller adapters, tasks, metrics,
 # reports, babbling) and the thin `maif` command line over it (main.cpp and one file per subcommand,
-# registered in main.cpp, see commands.hpp). Tests link maif_app, or maif_app_reports (reach metrics
-# and figures, no controller) where that is all they test, which keeps the sanitizer build small.
+# registered in main.cpp, see commands.hpp). Tests link maif_app, or a part of it where that is all
+# they test, which keeps the sanitizer trees small: maif_app_reports (reach metrics and figures, no
+# controller) and maif_loop (the closed loop with the baseline controllers and babbling, no MAIF model).
 add_library(maif_app_reports STATIC plots.cpp reach_metrics.cpp)
 target_include_directories(maif_app_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(maif_app_reports PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json maif_atomic_file PRIVATE maif_warnings)
 
-add_library(maif_app STATIC
+add_library(maif_loop STATIC
   babbling.cpp
+  baseline_controllers.cpp
   closed_loop.cpp
   loop_faults.cpp
+  reach_tasks.cpp)
+target_include_directories(maif_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(maif_loop
+  PUBLIC maif_plant maif_camera maif_kernel maif_nets Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE maif_warnings)
+
+add_library(maif_app STATIC
   soak_monitor.cpp
   controllers.cpp
   loop_observers.cpp
   maif_controller.cpp
-  reach_tasks.cpp
   report_jobs.cpp
   report_plan.cpp
   report_render.cpp
@@ -23,7 +31,7 @@ add_library(maif_app STATIC
   sim_loop.cpp)
 target_include_directories(maif_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(maif_app
-  PUBLIC maif_app_reports maif_plant maif_camera maif_kernel maif_nets Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC maif_loop maif_app_reports maif_plant maif_camera maif_kernel maif_nets Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE maif_warnings)
 
 # The MAIF kernel with the shipped model (codegen/) is compiled in one object library with the kernel's

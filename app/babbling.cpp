@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
-#include "controllers.hpp"
+#include "baseline_controllers.hpp"
 #include "maif/plant/camera.hpp"
 #include "maif/plant/gaussian_noise.hpp"
 #include "maif/plant/plant.hpp"
@@ -103,7 +103,7 @@ nets::Dataset babble(const plant::ArmDescription& arm, const BabblingConfig& cfg
       plant::CameraConfig cc;
       cc.placement.width = cc.placement.height = cfg.image_size;
       plant::Camera camera(arm, cc);
-      auto controller = make_controller(cfg.controller, arm, ControllerOptions{});
+      auto controller = make_baseline_controller(cfg.controller, arm, ControllerOptions{});
       for (int c = next_chunk++; c < chunks; c = next_chunk++) run_chunk(cfg, c, p, camera, *controller, d, done);
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);

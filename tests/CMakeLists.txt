@@ -7,6 +7,7 @@ target_include_directories(maif_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/
 # The suites labelled "sanitize", as one build target: the ASan+UBSan tree of `bash .ci/setup test`
 # builds only these instead of everything (the generated model headers make a full build slow).
 add_custom_target(maif_sanitize_suites)
+add_custom_target(maif_tsan_suites)  # what the ThreadSanitizer tree builds (MAIF_TSAN, label tsan)
 
 include(doctest)  # doctest_discover_tests (Debian's doctest-dev)
 

@@ -9,10 +9,12 @@
 
 namespace maif::golden {
 
-// Visits every field of a parameter struct in file order: f(float&) for floats, i(int32_t&) for ints.
-template <class F, class I>
-void visit_fields(maif_paif_params& p, F f, I i) {
-  for (float& v : p.var_q) f(v);
+// visit_fields(p, f, i) visits every field of a parameter struct in file order: f(float&) for floats,
+// i(int32_t&) for ints.
+
+// The fields PAIF's and MAIF's C structs end with, in the same order: the belief and action law.
+template <class P, class F, class I>
+void visit_action_law_fields(P& p, F f, I i) {
   for (float& v : p.var_qdot) f(v);
   for (float& v : p.var_mu) f(v);
   for (float& v : p.var_muprime) f(v);
@@ -20,6 +22,12 @@ void visit_fields(maif_paif_params& p, F f, I i) {
   f(p.k_a);
   f(p.dt);
   i(p.hold_action_at_limits);
+}
+
+template <class F, class I>
+void visit_fields(maif_paif_params& p, F f, I i) {
+  for (float& v : p.var_q) f(v);
+  visit_action_law_fields(p, f, i);
 }
 
 template <class F, class I>
@@ -41,13 +49,7 @@ void visit_fields(maif_maif_params& p, F f, I i) {
   f(p.var_v_min);
   i(p.visual_period);
   f(p.k_a_v);
-  for (float& v : p.var_qdot) f(v);
-  for (float& v : p.var_mu) f(v);
-  for (float& v : p.var_muprime) f(v);
-  f(p.k_mu);
-  f(p.k_a);
-  f(p.dt);
-  i(p.hold_action_at_limits);
+  visit_action_law_fields(p, f, i);
 }
 
 template <class F, class I>

@@ -5,20 +5,9 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace maif::golden {
+#include "splitmix64.hpp"
 
-// splitmix64: a seeded stream with the same values on every platform.
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
-  double symmetric(double a) { return a * (2.0 * uniform() - 1.0); }
-};
+namespace maif::golden {
 
 // The stand-in plant: joint i is an inertia under torque - load - damping * qdot, semi-implicit Euler
 // at dt / 10 (the loads are of the order of the Panda's gravity torques, below tau_max).

@@ -37,39 +37,32 @@ void write_hash(WordWriter& out, const char* hex) {
 }  // namespace
 
 bool standard_options(const std::string& name, RecordOptions& o) {
-  o = RecordOptions{};
-  if (name == "paif") {
-    o.controller = Controller::paif;
-    o.steps = 1500;
-    o.seed = 101;
-  } else if (name == "bpc") {
-    o.controller = Controller::bpc;
-    o.steps = 1500;
-    o.seed = 102;
-  } else if (name == "paif_q16") {
-    o.controller = Controller::paif_q16;
-    o.steps = 1500;
-    o.seed = 104;
-  } else if (name == "bpc_q16") {
-    o.controller = Controller::bpc_q16;
-    o.steps = 1500;
-    o.seed = 105;
-  } else if (name == "maif_fixture32") {
-    o.controller = Controller::maif;
-    o.steps = 400;
-    o.frame_period = 20;
-    o.warm_up = 20;
-    o.seed = 103;
-  } else if (name == "maif_mvae128") {
-    o.controller = Controller::maif;
-    o.steps = 100;
-    o.frame_period = 50;
-    o.warm_up = 10;
-    o.seed = 104;
-  } else {
-    return false;
+  struct Standard {
+    const char* name;
+    Controller controller;
+    std::uint32_t steps, frame_period, warm_up;
+    std::uint64_t seed;
+  };
+  // frame_period and warm_up matter for MAIF only (the others keep RecordOptions' defaults).
+  static constexpr Standard standards[] = {
+      {"paif", Controller::paif, 1500, 20, 20, 101},
+      {"bpc", Controller::bpc, 1500, 20, 20, 102},
+      {"paif_q16", Controller::paif_q16, 1500, 20, 20, 104},
+      {"bpc_q16", Controller::bpc_q16, 1500, 20, 20, 105},
+      {"maif_fixture32", Controller::maif, 400, 20, 20, 103},
+      {"maif_mvae128", Controller::maif, 100, 50, 10, 104},
+  };
+  for (const Standard& s : standards) {
+    if (name != s.name) continue;
+    o = RecordOptions{};
+    o.controller = s.controller;
+    o.steps = s.steps;
+    o.frame_period = s.frame_period;
+    o.warm_up = s.warm_up;
+    o.seed = s.seed;
+    return true;
   }
-  return true;
+  return false;
 }
 
 std::string record_file(const std::string& path, const RecordOptions& o) {

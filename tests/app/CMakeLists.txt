@@ -3,6 +3,14 @@
 maif_add_doctest(NAME app_report_tests SOURCES test_reach_metrics.cpp test_plots.cpp LIBS maif_app_reports
                  LABELS sanitize)
 
+# Babbling with the baseline controllers (maif_loop, no MAIF model): also in the ThreadSanitizer tree.
+maif_add_doctest(NAME app_babbling_test SOURCES test_babbling.cpp LIBS maif_loop)
+if(MAIF_TSAN)
+  add_dependencies(maif_tsan_suites app_babbling_test)
+  add_test(NAME app_babbling_tsan COMMAND app_babbling_test)
+  set_tests_properties(app_babbling_tsan PROPERTIES LABELS tsan ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+endif()
+
 maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp PER_CASE)
 maif_add_doctest(NAME test_reaching SOURCES test_reaching.cpp PER_CASE)
 maif_add_doctest(NAME test_loop_faults SOURCES test_loop_faults.cpp test_soak.cpp PER_CASE)

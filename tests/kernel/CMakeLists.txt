@@ -11,6 +11,7 @@ maif_add_doctest(NAME kernel_tests
           test_custom_scalar.cpp test_fixed_point.cpp test_fixed_controllers.cpp
   LIBS maif_kernel maif_kernel_no_exceptions
   LABELS sanitize)
+target_include_directories(kernel_tests PRIVATE ${PROJECT_SOURCE_DIR}/kernel/golden)  # splitmix64.hpp
 
 # Freestanding: the kernel headers include no strings, streams, locales or <iterator> (a compile-time
 # check, built as part of the test tree), and the kernel refuses -ffast-math / -ffinite-math-only.

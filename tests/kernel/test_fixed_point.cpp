@@ -9,6 +9,7 @@
 
 #include "maif/kernel/joint_types.hpp"
 #include "maif/kernel/q_formats.hpp"
+#include "splitmix64.hpp"
 
 using maif::kernel::Fixed;
 using maif::kernel::multiply_as;
@@ -20,19 +21,7 @@ namespace {
 
 __extension__ typedef __int128 I128;  // the reference arithmetic (GCC and clang)
 
-// splitmix64, seeded: the same draws on every run.
-struct Rng {
-  std::uint64_t s;
-  std::uint64_t next() {
-    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  std::int32_t raw(std::int32_t bound) {
-    return static_cast<std::int32_t>(static_cast<std::int64_t>(next() % (2ull * std::uint64_t(bound) + 1)) - bound);
-  }
-};
+using maif::golden::Rng;  // splitmix64, seeded: the same draws on every run
 
 // n / 2^shift or n / d rounded to nearest, ties away from zero, in 128 bits.
 I128 reference_round_divide(I128 n, I128 d) {

@@ -6,41 +6,37 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 enable_language(C)
 set(mps2 ${PROJECT_SOURCE_DIR}/tests/mps2)
-add_executable(maif_m3_golden m3_golden_main.cpp ${mps2}/startup.c)
-target_link_libraries(maif_m3_golden PRIVATE maif_golden_fixed maif_warnings)
-target_include_directories(maif_m3_golden PRIVATE ${mps2})
-target_compile_definitions(maif_m3_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
-# newlib-nano: its printf has no floating-point conversions unless asked for (-u _printf_float).
-target_link_options(maif_m3_golden PRIVATE --specs=nano.specs --specs=rdimon.specs -nostartfiles -T${mps2}/mps2.ld
-                    -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m3_golden.map)
-set_target_properties(maif_m3_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${mps2}/mps2.ld)
-
 find_program(MAIF_QEMU_ARM qemu-system-arm)
-if(MAIF_QEMU_ARM)
-  add_test(NAME m3_golden_qemu
-    COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:maif_m3_golden> -DMACHINE=mps2-an385
-            -DCPU=cortex-m3 "-DPASS=m3-golden: ALL PASSED" -P ${mps2}/run_qemu.cmake)
-endif()
-add_test(NAME m3_image_has_no_float
-  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:maif_m3_golden>
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float.cmake)
+
+# maif_m3_image(NAME name SOURCE main.cpp PASS "line" LIBS ...): one bare-metal image for mps2-an385
+# (startup, linker script, newlib-nano, whose printf has no floating-point conversions unless asked for
+# with -u _printf_float), its run under QEMU (passes when the image prints PASS) and the check that its
+# code holds no floating point.
+function(maif_m3_image)
+  cmake_parse_arguments(I "" "NAME;SOURCE;PASS" "LIBS" ${ARGN})
+  add_executable(${I_NAME} ${I_SOURCE} ${mps2}/startup.c)
+  target_link_libraries(${I_NAME} PRIVATE ${I_LIBS} maif_warnings)
+  target_include_directories(${I_NAME} PRIVATE ${mps2} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_options(${I_NAME} PRIVATE --specs=nano.specs --specs=rdimon.specs -nostartfiles -T${mps2}/mps2.ld
+                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${I_NAME}.map)
+  set_target_properties(${I_NAME} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${mps2}/mps2.ld)
+  if(MAIF_QEMU_ARM)
+    add_test(NAME ${I_NAME}_qemu
+      COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:${I_NAME}> -DMACHINE=mps2-an385
+              -DCPU=cortex-m3 "-DPASS=${I_PASS}" -P ${mps2}/run_qemu.cmake)
+  endif()
+  add_test(NAME ${I_NAME}_has_no_float
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:${I_NAME}>
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float.cmake)
+endfunction()
+
+# The Q15.16 PAIF and BPC traces.
+maif_m3_image(NAME maif_m3_golden SOURCE m3_golden_main.cpp PASS "m3-golden: ALL PASSED" LIBS maif_golden_fixed)
+target_compile_definitions(maif_m3_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
 # The fixed-point MAIF (fixture32_q16, int16 decoders): needs the quantised model, i.e. a host
 # maif-codegen (-DMAIF_CODEGEN_EXECUTABLE=...); the same run's hash as the x86-64 test, and no float.
 if(TARGET maif_model_fixture32_q16)
-  add_executable(maif_m3_maif m3_maif_main.cpp ${mps2}/startup.c)
-  target_link_libraries(maif_m3_maif PRIVATE maif_model_fixture32_q16 maif_warnings)
-  target_include_directories(maif_m3_maif PRIVATE ${mps2} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_options(maif_m3_maif PRIVATE --specs=nano.specs --specs=rdimon.specs -nostartfiles -T${mps2}/mps2.ld
-                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m3_maif.map)
-  set_target_properties(maif_m3_maif PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${mps2}/mps2.ld)
-  if(MAIF_QEMU_ARM)
-    add_test(NAME m3_maif_qemu
-      COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:maif_m3_maif> -DMACHINE=mps2-an385
-              -DCPU=cortex-m3 "-DPASS=m3-maif: ALL PASSED" -P ${mps2}/run_qemu.cmake)
-  endif()
-  add_test(NAME m3_maif_image_has_no_float
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:maif_m3_maif>
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_float.cmake)
+  maif_m3_image(NAME maif_m3_maif SOURCE m3_maif_main.cpp PASS "m3-maif: ALL PASSED" LIBS maif_model_fixture32_q16)
   set(maif_m3_maif_image maif_m3_maif)
 endif()
 # The check must see floating point where there is some.

@@ -14,6 +14,7 @@ target_compile_options(nets_architecture_freestanding_check PRIVATE -fno-excepti
 # determinism case runs two workers through whole epochs, a resume and a second run; the other cases
 # add nothing threaded and take minutes under TSan.
 if(MAIF_TSAN)
+  add_dependencies(maif_tsan_suites nets_trainer_test)
   add_test(NAME nets_trainer_tsan COMMAND nets_trainer_test "--test-case=same seed and thread count*")
   set_tests_properties(nets_trainer_tsan PROPERTIES LABELS tsan ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
 endif()
