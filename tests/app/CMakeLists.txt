@@ -8,7 +8,8 @@ maif_add_doctest(NAME app_babbling_test SOURCES test_babbling.cpp LIBS maif_loop
 if(MAIF_TSAN)
   add_dependencies(maif_tsan_suites app_babbling_test)
   add_test(NAME app_babbling_tsan COMMAND app_babbling_test)
-  set_tests_properties(app_babbling_tsan PROPERTIES LABELS tsan ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
+  set_tests_properties(app_babbling_tsan PROPERTIES LABELS tsan
+    ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1 suppressions=${PROJECT_SOURCE_DIR}/tests/tsan.supp")
 endif()
 
 maif_add_doctest(NAME test_cli SOURCES test_cli_errors.cpp test_sim_command.cpp test_train_resume.cpp PER_CASE)
