@@ -4,8 +4,10 @@
 #   fuzz_dataset      a dataset's meta.json + three .npy files (nets/src/dataset.cpp)
 #   fuzz_urdf         URDF loading (plant_ode/src/arm_description.cpp)
 #   fuzz_cli          the `maif` flags' value parsers (app/cli_parsing.cpp)
+#   fuzz_golden       golden-trace files and their replay (kernel/golden/, with the fixture32 model)
 # Seed corpora: corpus/<target>/, written by maif-fuzz-seeds (make_seeds.cpp) from the project's own
-# writers; the test fuzz_corpus_is_current checks that the committed files are its output.
+# writers; the test fuzz_corpus_is_current checks that the committed files are its output. fuzz_golden's
+# seeds are the committed traces themselves (data/golden/, run_fuzzers.sh).
 # The targets are built with -DMAIF_FUZZ=ON by clang (see the root CMakeLists) as `maif_fuzzers`;
 # .ci/setup test runs each for 30 s: ./fuzz_X -max_total_time=30 NEW_DIR tests/fuzz/corpus/X
 
@@ -34,4 +36,8 @@ if(MAIF_FUZZ)
   maif_add_fuzzer(fuzz_cli fuzz_cli.cpp ${PROJECT_SOURCE_DIR}/app/cli_parsing.cpp)
   target_include_directories(fuzz_cli PRIVATE ${PROJECT_SOURCE_DIR}/app)
   target_link_libraries(fuzz_cli PRIVATE Eigen3::Eigen)
+  if(TARGET maif_c_fixture32)
+    maif_add_fuzzer(fuzz_golden fuzz_golden.cpp)
+    target_link_libraries(fuzz_golden PRIVATE maif_golden_check maif_c_fixture32)
+  endif()
 endif()

@@ -10,7 +10,7 @@ seconds=$1 bin=$2
 shift 2
 top=$(cd "$(dirname "$0")/../.." && pwd)
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(safetensors npy dataset urdf cli)
+[ ${#targets[@]} -gt 0 ] || targets=(safetensors npy dataset urdf cli golden)
 work="$bin/work"
 mkdir -p "$work"
 export LSAN_OPTIONS="suppressions=$top/tests/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
@@ -18,9 +18,11 @@ run_one() {  # run_one TARGET
   local t=$1
   rm -rf "$work/$t"
   mkdir -p "$work/$t"
-  local start=$SECONDS
-  "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$work/crash-$t-" "$work/$t" "$top/tests/fuzz/corpus/$t" >"$work/$t.log" 2>&1
+  local start=$SECONDS seeds="$top/tests/fuzz/corpus/$t" extra=()
+  # The golden-trace reader's seeds are the committed traces (up to 282 KB each).
+  [ "$t" = golden ] && seeds="$top/data/golden" extra=(-max_len=300000)
+  "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
+    -artifact_prefix="$work/crash-$t-" "$work/$t" "$seeds" >"$work/$t.log" 2>&1
   local rc=$?
   echo $((SECONDS - start)) >"$work/$t.seconds"
   return $rc
