@@ -45,3 +45,9 @@ target_include_directories(maif_fixed_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 if(TARGET maif_model_mvae128)
   maif_add_doctest(NAME maif_quantized_mvae128_tests SOURCES test_quantized_mvae128.cpp LIBS maif_model_mvae128)
 endif()
+
+# MAIF's time-sliced visual pathway (maif.hpp, sliced_decoder.hpp) on fixture32. -ffp-contract=off: its
+# reference-path case compares the sliced and the unsliced sums bit for bit.
+maif_add_doctest(NAME maif_sliced_visual_tests SOURCES test_sliced_visual.cpp
+  LIBS maif_model_fixture32 maif_model_fixture32_q16)
+target_compile_options(maif_sliced_visual_tests PRIVATE -ffp-contract=off)

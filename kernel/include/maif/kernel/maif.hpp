@@ -51,6 +51,34 @@
 // joint decoder (~100x cheaper). The image terms are not rescaled by N: k_v acts per visual step.
 // Occluded or noisy frames are just the image the caller passes.
 //
+// Time-sliced visual pathway (visual_slices = S > 1; 1, the default, is the pathway above, unchanged):
+// one visual step's work (the visual decoder's forward pass, the pixel errors and the input-VJP) does
+// not fit one control period on a microcontroller (mvae128: 12.7 M multiply-adds), so it is spread
+// over S consecutive committed steps (sliced_decoder.hpp), while the joint pathway (joint decoder
+// forward + VJP, mu', mu'', action) runs every step as usual:
+//   start    a step with visual_phase == 0, k_v > 0 and an image or a goal image, and no sequence in
+//            flight: the kernel copies z into the workspace (the snapshot z_s) and keeps the two
+//            image POINTERS (not copies: 2 x 64 KB for mvae128) in MaifState::visual_sequence
+//   slices   that step and the next S - 1 committed steps each run a share of the work: slice k runs
+//            units until the sequence's cumulative work reaches sliced_decoder_target(total, k, S), so
+//            a step does at most ceil(total / S) plus one unit (Output::visual_work says how much)
+//   apply    on the S-th step (Output::visual_updated) the image terms' dz, computed at z_s, enters
+//            that step's z update once: z += dt z_rate (dz_joint(z) + dz_image(z_s)), the same k_v and
+//            z_rate as an unsliced visual step; its weighted image error enters that step's F and
+//            image_error / goal_image_error report it
+// Caller contract: the image and goal image passed on the starting step must stay valid and unchanged
+// until the step that reports visual_updated (they are read in the pixel stage, in the sequence's
+// middle steps): a double-buffered camera whose frames come at most every visual_period steps
+// satisfies it. Images passed on the other steps are not read. A non-finite pixel sum abandons the
+// sequence (that step holds the torque and reports a fault, as an unsliced bad image does).
+// visual_period >= visual_slices (one frame's work ends before the next frame's starts); k_a_v must be
+// 0 (the visual action needs the joint decoder's Jacobian at z_s: not sliced). warm_up() runs unsliced
+// (start-up, not real time) and abandons a sequence in flight, as reset() does. While a sequence's
+// output-layer stage runs, Output::predicted_image is partly the next frame's prediction. Both decoder
+// paths run the same sliced arithmetic, the reference path's order of sums (sliced_decoder.hpp): with
+// DecoderPath::reference the sliced dz equals the unsliced one bit for bit, with DecoderPath::fast to
+// rounding. The fixed-point MAIF (maif_fixed.hpp) refuses S > 1.
+//
 // Modes:
 //   step()      normal: sensory + goal terms, action.
 //   imagine()   mental simulation (the paper's "imagined" run): goal terms only, no sensors, no
@@ -86,6 +114,7 @@
 #include "maif/kernel/maif_parameters.hpp"
 #include "maif/kernel/model.hpp"
 #include "maif/kernel/scalar_formats.hpp"
+#include "maif/kernel/sliced_decoder.hpp"
 #include "maif/kernel/torque_safety.hpp"
 
 namespace maif::kernel {
@@ -95,6 +124,18 @@ struct MaifGoal {
   JointVector<T, N> q{};         // q_d, rad
   const T* image = nullptr;      // I_d: H x W [0,1] intensities (e.g. the goal pose rendered by the
                                  // camera); nullptr: no visual goal term
+};
+
+// A time-sliced visual step in flight (visual_slices > 1; header comment).
+template <class T>
+struct MaifVisualSequence {
+  bool active = false;
+  std::uint32_t slice = 0;             // slices run so far
+  SlicedDecoderCursor cursor{};
+  const T* image = nullptr;            // the starting step's images (caller contract: unchanged until
+  const T* goal_image = nullptr;       // the sequence's last step)
+  T sensed_sq = T(0), goal_sq = T(0), weighted_sq = T(0);  // the pixel stage's sums
+  bool pixels_checked = false;         // the sums were found finite
 };
 
 template <class T, MaifModel Model>
@@ -111,6 +152,7 @@ struct MaifState {
   std::uint32_t step_count = 0;           // committed step() / imagine() calls since reset (wraps
                                           // after 2^32 steps, 49.7 days at 1 kHz; nothing depends on it)
   std::uint32_t visual_phase = 0;         // steps since the last visual step, 0 .. visual_period - 1
+  MaifVisualSequence<T> visual_sequence{};  // visual_slices > 1 only
   SafetyState<T, N> safety{};
 };
 
@@ -119,6 +161,7 @@ struct MaifWorkspace {
   DecoderWorkspace<T, typename Model::visual_decoder> visual;
   DecoderWorkspace<T, typename Model::proprio_decoder> proprio;
   std::array<T, Model::latent_size> dz_visual{}, dz_proprio{}, dz_joint{};
+  std::array<T, Model::latent_size> z_snapshot{};  // visual_slices > 1: the z of the sequence in flight
 };
 
 template <class T, MaifModel Model>
@@ -132,6 +175,8 @@ struct MaifOutput : ControlOutput<T, Model::joint_count> {
   T image_error = T(0);          // mean_p (I_p - g_v,p)^2 this step (0 without an image this step)
   T goal_image_error = T(0);     // mean_p (I_d,p - g_v,p)^2 this step (0 without a goal image)
   T free_energy = T(0);          // F (header comment); on a fault step the last good step's F
+  std::uint32_t visual_work = 0; // visual_slices > 1: the sliced visual work run this step
+                                 // (multiply-adds, Maif::sliced_visual_work_total()); 0 otherwise
 };
 
 template <class T, MaifModel Model, DecoderPath Path = DecoderPath::fast>
@@ -178,6 +223,7 @@ class Maif {
     state.free_energy = T(0);
     state.step_count = 0;
     state.visual_phase = 0;
+    state.visual_sequence = MaifVisualSequence<T>{};
     safety_.reset(state.safety);
     SafetyStatus status{};
     status.non_finite_input = !finite;
@@ -188,8 +234,9 @@ class Maif {
   // image if not null; visual_period ignored: every iteration sees the image), no goal, no action.
   // Stops at the first non-finite iteration and returns its fault status.
   SafetyStatus warm_up(State& state, Workspace& ws, const Sensors& sensors, const T* image, int iterations) const {
+    state.visual_sequence = MaifVisualSequence<T>{};  // its workspace values are about to be overwritten
     for (int i = 0; i < iterations; ++i) {
-      const Output out = update(state, ws, &sensors, image, nullptr, true, false);
+      const Output out = update(state, ws, &sensors, image, nullptr, true, false, false, false);
       if (out.status.fault()) return out.status;
     }
     return SafetyStatus{};
@@ -199,14 +246,14 @@ class Maif {
   // the frame arrived since the last step (only the visual action, k_a_v > 0, distinguishes).
   Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal,
               bool new_frame = true) const {
-    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true, new_frame);
+    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true, new_frame, true);
     if (!out.status.fault()) advance(state);
     return out;
   }
 
   // One step of mental simulation: the goal terms only, no sensors, no action.
   Output imagine(State& state, Workspace& ws, const Goal& goal) const {
-    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false);
+    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false, false, true);
     if (!out.status.fault()) advance(state);
     return out;
   }
@@ -231,6 +278,14 @@ class Maif {
     const T var = T(Model::sigma_v[p]);
     return T(1) / (var > parameters_.var_v_min ? var : parameters_.var_v_min);
   }
+
+  // The sliced visual pathway's work units (sliced_decoder.hpp): a pixel unit (precision, errors,
+  // cotangent: a division and about four multiply-adds) counts as `sliced_pixel_work` multiply-adds.
+  static constexpr std::uint32_t sliced_pixel_work = 4;
+  using SlicedPlan = SlicedDecoderPlan<typename Model::visual_decoder, sliced_pixel_work>;
+  // Work of one sliced sequence, and the largest unit (a slice's possible overrun of its share).
+  static constexpr std::uint32_t sliced_visual_work_total() { return SlicedPlan::total_work; }
+  static constexpr std::uint32_t sliced_visual_work_max_unit() { return SlicedPlan::max_unit_work; }
 
   // Multiply-adds of one step: both decoders forward + VJP on a visual step, the joint decoder's only
   // otherwise (element-wise work not counted).
@@ -259,9 +314,10 @@ class Maif {
   }
 
   // The common law. sensors == nullptr: no sensory terms; goal == nullptr: no goal terms;
-  // visual_step: the image terms may run; act: integrate and send the action.
+  // visual_step: the image terms may run; act: integrate and send the action; slicing: the visual
+  // pathway runs time-sliced when visual_slices > 1 (not in warm-up).
   Output update(State& state, Workspace& ws, const Sensors* sensors, const T* image, const Goal* goal,
-                bool visual_step, bool act, bool new_frame = false) const {
+                bool visual_step, bool act, bool new_frame, bool slicing) const {
     using std::isfinite;
     Output out{};
     out.free_energy = state.free_energy;
@@ -273,7 +329,8 @@ class Maif {
     const T* sensed_image = sensors ? image : nullptr;
     const bool visual_action = parameters_.k_a_v > T(0) && act && new_frame && sensed_image != nullptr;
     const T* goal_image = goal && !visual_action ? goal->image : nullptr;
-    const bool run_visual = visual_step && parameters_.k_v > T(0) && (sensed_image || goal_image);
+    const bool sliced = slicing && parameters_.visual_slices > 1;
+    const bool run_visual = !sliced && visual_step && parameters_.k_v > T(0) && (sensed_image || goal_image);
 
     // Forward passes and the joint belief.
     decoder_forward<Path>(state.z.data(), ws.proprio);
@@ -340,12 +397,40 @@ class Maif {
       free_energy += weighted_sq;
     }
 
+    // The sliced visual pathway: this step's share of the sequence in flight.
+    MaifVisualSequence<T> sequence = state.visual_sequence;
+    bool sequence_done = false;
+    if (sliced) {
+      if (!sequence.active && visual_step && parameters_.k_v > T(0) && (sensed_image || goal_image)) {
+        sequence = MaifVisualSequence<T>{};
+        sequence.active = true;
+        sequence.image = sensed_image;
+        sequence.goal_image = goal_image;
+        for (std::size_t i = 0; i < latent_size; ++i) ws.z_snapshot[i] = T(state.z[i]);
+      }
+      if (sequence.active) {
+        if (!run_visual_slice(sequence, ws, out)) {  // a non-finite image: the sequence is abandoned
+          state.visual_sequence = MaifVisualSequence<T>{};
+          out.status = safety_.hold_after_bad_input(state.safety, out.torque);
+          return out;
+        }
+        if (sequence.cursor.stage >= SlicedPlan::done_stage) {
+          sequence_done = true;
+          out.visual_updated = true;
+          out.image_error = sequence.sensed_sq / T(image_size);
+          out.goal_image_error = sequence.goal_sq / T(image_size);
+          free_energy += sequence.weighted_sq;
+          sequence = MaifVisualSequence<T>{};
+        }
+      }
+    }
+
     // z update.
     const T z_step = parameters_.dt * parameters_.z_rate;
     std::array<T, latent_size> z{};
     bool finite = true;
     for (std::size_t i = 0; i < latent_size; ++i) {
-      const T zdot = ws.dz_proprio[i] + (run_visual ? ws.dz_visual[i] : T(0));
+      const T zdot = ws.dz_proprio[i] + (run_visual || sequence_done ? ws.dz_visual[i] : T(0));
       z[i] = state.z[i] + z_step * zdot;
       finite = finite && isfinite(z[i]);
     }
@@ -390,12 +475,49 @@ class Maif {
     state.mu_prime = mu_prime;
     state.mu_double_prime = mu_double_prime;
     state.visual_error = visual_error;
+    state.visual_sequence = sequence;
     if (act) state.action = parameters_.hold_action_at_limits ? out.torque : action;
     state.free_energy = free_energy;
     out.mu = mu;
     out.mu_prime = mu_prime;
     out.free_energy = free_energy;
     return out;
+  }
+
+  // One slice of the sequence in flight (slice k of S: work up to sliced_decoder_target(total, k, S),
+  // all of the rest on the last). False when its pixel stage found a non-finite sum.
+  bool run_visual_slice(MaifVisualSequence<T>& sequence, Workspace& ws, Output& out) const {
+    const auto slices = static_cast<std::uint32_t>(parameters_.visual_slices);
+    const bool last = sequence.slice + 1 >= slices;
+    const std::uint32_t target = sliced_decoder_target(SlicedPlan::total_work, sequence.slice, slices);
+    const std::uint32_t before = sequence.cursor.work_done;
+    // The pixel stage: the unsliced loop's arithmetic, pixel by pixel (its sums in the same order).
+    const auto pixel = [&](std::size_t p, T g) {
+      const T w = pixel_precision(p);
+      T e = T(0);
+      if (sequence.image) {
+        const T e_v = sequence.image[p] - g;
+        e += e_v;
+        sequence.sensed_sq += e_v * e_v;
+        sequence.weighted_sq += w * e_v * e_v;
+      }
+      if (sequence.goal_image) {
+        const T e_d = sequence.goal_image[p] - g;
+        e += e_d;
+        sequence.goal_sq += e_d * e_d;
+      }
+      return T(parameters_.k_v * w * e);
+    };
+    run_sliced_decoder<T, typename Model::visual_decoder, sliced_pixel_work>(
+        sequence.cursor, target, last, ws.z_snapshot.data(), ws.visual, ws.dz_visual.data(), pixel);
+    out.visual_work = sequence.cursor.work_done - before;
+    ++sequence.slice;
+    if (!sequence.pixels_checked && sequence.cursor.stage > SlicedPlan::pixel_stage) {
+      const JointVector<T, 3> sums = {sequence.sensed_sq, sequence.goal_sq, sequence.weighted_sq};
+      if (!all_finite(sums)) return false;  // the decoder output is finite, so an image was not
+      sequence.pixels_checked = true;
+    }
+    return true;
   }
 
   Parameters parameters_;

@@ -19,7 +19,8 @@
 //   beliefs mu', mu'', action u   IntegratorScalar<T>, as PAIF's (paif.hpp); dt k_a, dt k_mu P_mu'
 //                                 StepConstant<T>
 //   errors in F, F itself         T
-// Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error) and the
+// Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error), the
+// time-sliced visual pathway (visual_slices > 1, refused likewise: its integer units are not written) and the
 // start-up encoders (the caller computes z0 on the host or in float and passes it as T).
 // Output::predicted_image is nullptr (the workspace holds raw words); predicted_pixel() reads one.
 // An overflow anywhere (a decoder sum, a Q-format operation) is the overflow marker, which the
@@ -67,6 +68,7 @@ template <class S, int F, QuantizedMaifModel Model>
 const char* fixed_parameters_error(const MaifParameters<Fixed<S, F>, Model>& p) {
   if (const char* e = parameters_error(p)) return e;
   if (p.k_a_v > Fixed<S, F>(0)) return "the fixed-point MAIF has no visual action (k_a_v must be 0)";
+  if (p.visual_slices != 1) return "the fixed-point MAIF runs the visual pathway unsliced (visual_slices must be 1)";
   return nullptr;
 }
 
@@ -90,6 +92,7 @@ MaifParameters<Q, Model> fixed_parameters(const MaifParameters<float, Model>& f)
   p.visual_mask_scale = Q(f.visual_mask_scale);
   p.var_v_min = C(f.var_v_min);
   p.visual_period = f.visual_period;
+  p.visual_slices = f.visual_slices;
   p.k_a_v = Q(f.k_a_v);
   p.k_mu = Q(f.k_mu);
   p.k_a = Q(f.k_a);

@@ -53,6 +53,8 @@ struct MaifParameters {
   T visual_mask_scale = T(0.0135);  // std_mask: w_p = sqrt(Sigma_v,p) / this (the paper code's 0.0135)
   StepConstant<T> var_v_min = StepConstant<T>(0.001);  // inverse_variance: floor of Sigma_v,p ([0,1] intensity^2)
   int visual_period = 1;            // image terms on every visual_period-th step (maif.hpp)
+  int visual_slices = 1;            // a visual step's work spread over this many steps (maif.hpp,
+                                    // "Time-sliced visual pathway"); 1 = all of it in the visual step
   T k_a_v = T(0);                   // visual action weight (maif.hpp); 0 = the paper's action law
   // beliefs mu', mu'' (eq. update:dotmu, update:ddotmu)
   JointVector<T, N> var_qdot = filled<T, N>(T(1.05));   // Sigma_qdot [rad^2/s^2] (paper code)
@@ -87,6 +89,10 @@ const char* parameters_error(const MaifParameters<T, Model>& p) {
   if (!(p.k_mu > T(0)) || !(p.k_a > T(0))) return "MAIF gains k_mu and k_a must be > 0";
   if (!(p.dt > C(0))) return "MAIF dt must be > 0";
   if (p.visual_period < 1) return "MAIF visual_period must be >= 1";
+  if (p.visual_slices < 1) return "MAIF visual_slices must be >= 1";
+  if (p.visual_period < p.visual_slices)
+    return "MAIF visual_period must be >= visual_slices (a frame's sliced work must end before the next starts)";
+  if (p.visual_slices > 1 && p.k_a_v > T(0)) return "MAIF visual action (k_a_v > 0) needs visual_slices = 1";
   return nullptr;
 }
 
