@@ -5,7 +5,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 enable_language(C)
 add_executable(maif_m7_golden m7_golden_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
-target_link_libraries(maif_m7_golden PRIVATE maif_golden_check maif_c_fixture32 maif_warnings)
+target_link_libraries(maif_m7_golden PRIVATE maif_golden_check maif_c_fixture32 maif_model_fixture32 maif_warnings)
 target_compile_definitions(maif_m7_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
 target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)
 target_link_options(maif_m7_golden PRIVATE --specs=rdimon.specs -nostartfiles

@@ -5,12 +5,18 @@
 //
 // Also reports the instructions each controller step took (worst, p99, mean over the trace), counted
 // as tests/mps2/systick.hpp describes: QEMU's instruction count, not a real M7's cycles (no caches,
-// no pipeline, no flash wait states), and never a pass/fail criterion.
+// no pipeline, no flash wait states), and never a pass/fail criterion. After the golden files, the
+// fixture32 MAIF runs through the C++ kernel (the C interface has no visual_slices yet) with a camera
+// frame and a goal image every 100 steps (a 10 Hz camera at 1 kHz): joint-only steps (no images), the
+// unsliced visual step and the visual pathway sliced over 50 and 100 steps, each reported per step
+// (one step = one 1 ms control period).
 #include <cstdint>
 #include <cstdio>
 
 #include "golden_check.hpp"
+#include "maif/kernel/maif.hpp"
 #include "maif/model/fixture32.h"
+#include "maif/model/fixture32.hpp"
 #include "systick.hpp"
 
 namespace {
@@ -40,6 +46,50 @@ void report(const char* name, std::size_t count, double per_tick) {
               sum / static_cast<double>(count) * per_tick);
 }
 
+namespace k = maif::kernel;
+using Fixture = maif::model::fixture32;
+using FixtureMaif = k::Maif<float, Fixture, k::DecoderPath::fast>;  // the C interface's path
+FixtureMaif::State maif_state;
+FixtureMaif::Workspace maif_workspace;
+float camera_image[Fixture::image_size], goal_image[Fixture::image_size];
+
+// `steps` control periods of the fixture32 MAIF at visual_period `period`, `slices` slices, with or
+// without the images (deterministic patterns in [0, 1]); instructions per period into `durations`.
+void measure_maif(const char* name, int period, int slices, bool images, std::size_t steps, double per_tick) {
+  k::MaifParameters<float, Fixture> p = k::tuned_parameters<float, Fixture>(k::MaifTuning<float>{}, 0.001f);
+  p.visual_period = period;
+  p.visual_slices = slices;
+  if (const char* e = k::parameters_error(p)) {
+    std::printf("m7-icount: %s: %s\n", name, e);
+    return;
+  }
+  const FixtureMaif maif(p, k::panda_joint_limits<float>());
+  for (std::size_t i = 0; i < Fixture::image_size; ++i) {
+    camera_image[i] = static_cast<float>(i % 29) / 28.0f;
+    goal_image[i] = static_cast<float>(i % 17) / 16.0f;
+  }
+  float z0[Fixture::latent_size];
+  for (std::size_t i = 0; i < Fixture::latent_size; ++i) z0[i] = 0.05f * static_cast<float>(static_cast<int>(i % 9) - 4);
+  k::JointSensors<float, 7> sensors{};
+  for (std::size_t i = 0; i < Fixture::latent_size; ++i) maif_state.z[i] = z0[i];
+  sensors.q = maif.decode_joints(maif_state, maif_workspace);
+  maif.reset(maif_state, z0, sensors);
+  k::MaifGoal<float, 7> goal{};
+  for (std::size_t j = 0; j < 7; ++j) goal.q[j] = sensors.q[j] + 0.05f;
+  goal.image = images ? goal_image : nullptr;
+  std::uint32_t faults = 0, updates = 0;
+  for (std::size_t s = 0; s < steps; ++s) {
+    const std::uint32_t t0 = maif::mps2::now();
+    const FixtureMaif::Output out = maif.step(maif_state, maif_workspace, sensors, images ? camera_image : nullptr, goal);
+    durations[s] = maif::mps2::now() - t0;
+    faults += out.status.fault() ? 1u : 0u;
+    updates += out.visual_updated ? 1u : 0u;
+  }
+  std::printf("m7-icount: %s: visual_period %d, visual_slices %d, %u image updates, %u faults\n", name, period, slices,
+              static_cast<unsigned>(updates), static_cast<unsigned>(faults));
+  report(name, steps, per_tick);
+}
+
 }  // namespace
 
 int main() {
@@ -67,6 +117,11 @@ int main() {
     failed += r.ok ? 0 : 1;
     if (r.ok) report(file.name, timer.count, per_tick);
   }
+  constexpr std::size_t steps = 1000;  // ten camera frames
+  measure_maif("MAIF joint-only", 100, 1, false, steps, per_tick);
+  measure_maif("MAIF unsliced", 100, 1, true, steps, per_tick);
+  measure_maif("MAIF sliced 50", 100, 50, true, steps, per_tick);
+  measure_maif("MAIF sliced 100", 100, 100, true, steps, per_tick);
   std::printf("m7-golden: %s (%d of %d files failed)\n", failed ? "FAILED" : "ALL PASSED", failed,
               static_cast<int>(sizeof files / sizeof files[0]));
   return failed ? 1 : 0;
