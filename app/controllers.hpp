@@ -70,6 +70,7 @@ struct MaifOptions {
   std::optional<double> k_q, k_v, z_rate, k_a, k_a_v;
   std::optional<double> var_q, var_qdot, var_mu, var_muprime, k_mu;
   int visual_period = 1;  // image terms every N controller steps
+  int visual_slices = 1;  // one frame's visual work spread over N steps (kernel/maif.hpp); <= visual_period
   int warm_up = 300;      // start-up iterations without action (the paper: 300)
   std::string precision = "float";  // "float", or "q16": the fixed-point step (kernel/maif_fixed.hpp)
 };

@@ -89,10 +89,19 @@ class MaifController final : public LoopController, public MentalSimulation {
     if (!info_.available)
       throw std::invalid_argument("controller 'maif' needs data/weights/mvae128.safetensors at build time");
     if (o.maif.warm_up < 0) throw std::invalid_argument("--maif-warm-up must be >= 0");
+    if (o.maif.visual_period < 1) throw std::invalid_argument("--maif-visual-period must be >= 1");
+    if (o.maif.visual_slices < 1) throw std::invalid_argument("--maif-visual-slices must be >= 1");
+    if (o.maif.visual_slices > o.maif.visual_period)
+      throw std::invalid_argument("--maif-visual-slices (" + std::to_string(o.maif.visual_slices) +
+                                  ") must be <= --maif-visual-period (" + std::to_string(o.maif.visual_period) +
+                                  "): a frame's sliced work must end before the next frame's starts");
+    if (o.maif.visual_slices > 1 && o.maif.precision == "q16")
+      throw std::invalid_argument("--maif-visual-slices > 1 needs --precision float (the fixed-point MAIF runs unsliced)");
     MaifRuntimeParameters p;
     p.dt = static_cast<float>(o.dt_s);
     p.tuning = tuning_of(o.maif);
     p.visual_period = o.maif.visual_period;
+    p.visual_slices = o.maif.visual_slices;
     if (o.maif.precision == "q16") {
       p.precision = MaifPrecision::q16;
     } else if (o.maif.precision != "float") {

@@ -32,8 +32,28 @@ struct FloatBundle {
   Kernel kernel;
   typename Kernel::State state{};
   typename Kernel::Workspace workspace{};
+  // visual_slices > 1: the kernel reads the images of the step that starts a sequence during the
+  // sequence's later steps (maif.hpp's caller contract), while the loop rewrites its frame and goal
+  // image buffers in place; these copies, taken on a starting step, stay unchanged meanwhile.
+  std::vector<float> sequence_image, sequence_goal_image;
   FloatBundle(const kernel::MaifParameters<float, Model>& p, const kernel::JointLimits<float, kMaifJoints>& l)
-      : kernel(p, l) {}
+      : kernel(p, l) {
+    if (p.visual_slices > 1) {
+      sequence_image.resize(Model::image_size);
+      sequence_goal_image.resize(Model::image_size);
+    }
+  }
+  // The images to pass this step: the caller's when unsliced, else the copies (refreshed on a step
+  // that may start a sequence; images of other steps are not read).
+  void sequence_images(const float*& image, const float*& goal_image) {
+    if (sequence_image.empty()) return;
+    if (state.visual_phase == 0 && !state.visual_sequence.active) {
+      if (image) std::copy(image, image + Model::image_size, sequence_image.begin());
+      if (goal_image) std::copy(goal_image, goal_image + Model::image_size, sequence_goal_image.begin());
+    }
+    image = image ? sequence_image.data() : nullptr;
+    goal_image = goal_image ? sequence_goal_image.data() : nullptr;
+  }
 };
 
 // The fixed-point kernel and the Q15.16 copies of the images it reads (converted per call).
@@ -144,6 +164,7 @@ kernel::MaifGoal<Q, kMaifJoints> fixed_goal(const float* q_goal, const Q* goal_i
 MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
   kernel::MaifParameters<float, Model> p = kernel::tuned_parameters<float, Model>(in.tuning, in.dt);
   p.visual_period = in.visual_period;
+  p.visual_slices = in.visual_slices;
   if (const char* e = kernel::parameters_error(p)) throw std::invalid_argument(e);
   kernel::JointLimits<float, kMaifJoints> limits;
   for (std::size_t i = 0; i < kMaifJoints; ++i) {
@@ -226,9 +247,11 @@ void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image,
 
 MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float* image, const float* q_goal,
                                  const float* goal_image, bool new_frame) {
-  if (impl_->f)
+  if (impl_->f) {
+    impl_->f->sequence_images(image, goal_image);
     return to_result(impl_->f->kernel.step(impl_->f->state, impl_->f->workspace, sensors(q, qdot), image,
                                            goal(q_goal, goal_image), new_frame));
+  }
   if constexpr (kModelQuantized) {
     auto& b = *impl_->q;
     return fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image),
@@ -238,7 +261,11 @@ MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float*
 }
 
 MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image) {
-  if (impl_->f) return to_result(impl_->f->kernel.imagine(impl_->f->state, impl_->f->workspace, goal(q_goal, goal_image)));
+  if (impl_->f) {
+    const float* no_image = nullptr;
+    impl_->f->sequence_images(no_image, goal_image);
+    return to_result(impl_->f->kernel.imagine(impl_->f->state, impl_->f->workspace, goal(q_goal, goal_image)));
+  }
   if constexpr (kModelQuantized) {
     auto& b = *impl_->q;
     return fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, fixed_image(goal_image, b.goal_image))));

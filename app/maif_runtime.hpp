@@ -52,6 +52,8 @@ struct MaifRuntimeParameters {
   float dt = 0.001f;
   kernel::MaifTuning<float> tuning{};  // gains and variances (one value for every joint)
   int visual_period = 1;
+  int visual_slices = 1;  // the time-sliced visual pathway (kernel/maif.hpp); the runtime keeps the images
+                          // of a sequence in flight (copies), as the kernel's caller contract asks
   float tau_max[kMaifJoints] = {87, 87, 87, 87, 12, 12, 12};
   float dtau_max = 1000;
 };

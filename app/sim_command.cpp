@@ -243,6 +243,10 @@ void run(const SimFlags& f) {
   }
   if (f.controller == "bpc") config["bpc_goal_filter_s"] = f.bpc_goal_filter_s;
   if (f.controller == "maif") config["precision"] = f.maif.precision;
+  if (f.controller == "maif" && f.maif.visual_slices != 1) {  // recorded only when used: older summaries stay byte-identical
+    config["maif_visual_period"] = f.maif.visual_period;
+    config["maif_visual_slices"] = f.maif.visual_slices;
+  }
   setup.faults = parse_faults(f, camera_on);
   if (setup.faults.any()) config["faults"] = nlohmann::json::parse(loop_faults_json(setup.faults));
   setup.config_json = config.dump();
@@ -376,6 +380,11 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--maif-k-mu", flags->maif.k_mu, "MAIF belief gain k_mu" + dflt(tuned.k_mu));
   sim->add_option("--maif-visual-period", flags->maif.visual_period,
                   "MAIF: run the image terms every N controller steps")
+      ->capture_default_str();
+  sim->add_option("--maif-visual-slices", flags->maif.visual_slices,
+                  "MAIF: spread one frame's visual work (decoder forward, pixel errors, VJP) over N controller "
+                  "steps, its image term applied once on the N-th (1: all on the visual step; N <= "
+                  "--maif-visual-period)")
       ->capture_default_str();
   sim->add_option("--maif-warm-up", flags->maif.warm_up, "MAIF start-up iterations without action (the paper: 300)")
       ->capture_default_str();

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
 #include <utility>
 #include <vector>
 #include <nlohmann/json.hpp>
@@ -108,4 +109,35 @@ TEST_CASE("MAIF closed loop is deterministic: same seed, same trace bytes, noise
   REQUIRE(run_maif(args + b.string()).exit_code == 0);
   const bool same = slurp(a / "trace.csv") == slurp(b / "trace.csv");
   CHECK(same);
+}
+
+// The time-sliced visual pathway (kernel/maif.hpp, issue 12): the 10 Hz camera's frame every 100 steps
+// (--maif-visual-period 100), one frame's visual work spread over 100 steps, its image term applied once
+// on the 100th; the sequence is still reached within 1 cm (README, "Time-sliced visual pathway").
+TEST_CASE("MAIF with the visual pathway sliced over 100 steps reaches the five goals within 1 cm") {
+  const auto s = sim("sliced", "--maif-visual-period 100 --maif-visual-slices 100");
+  REQUIRE(s["goals"].size() == 5);
+  for (const auto& g : s["goals"]) CHECK(g["ee_error_final_m"].get<double>() < 0.01);
+  CHECK(s["faults"] == 0);
+  CHECK(s["nan_steps"] == 0);
+  CHECK(s["max_abs_tau_nm"].get<double>() <= 87.0 + 1e-6);
+}
+
+TEST_CASE("--maif-visual-slices: bad values give a one-line error and a non-zero exit") {
+  const auto check = [](const std::string& args, const std::string& fragment) {
+    CAPTURE(args);
+    const auto r = run_maif("sim --controller maif --duration 0.01 --plots off --out " +
+                            maif::test::scratch_dir("maif_slices_err").string() + " " + args);
+    CAPTURE(r.err);
+    CHECK(r.exit_code != 0);
+    CHECK(r.exit_code < 128);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK(r.err.find(fragment) != std::string::npos);
+  };
+  check("--maif-visual-slices 0", "--maif-visual-slices must be >= 1");
+  check("--maif-visual-slices -3", "--maif-visual-slices must be >= 1");
+  check("--maif-visual-slices abc", "--maif-visual-slices");
+  check("--maif-visual-period 10 --maif-visual-slices 20", "must be <= --maif-visual-period (10)");
+  check("--maif-visual-period 100 --maif-visual-slices 50 --maif-k-a-v 1", "k_a_v");
+  check("--maif-visual-period 100 --maif-visual-slices 50 --precision q16", "--precision float");
 }
