@@ -4,16 +4,17 @@
 // several (MAIF's time-sliced visual pathway: maif.hpp, MaifParameters::visual_slices).
 //
 // The sequence, in stages:
-//   0 .. L-1     forward of layer l: its output values one at a time (a dot product for a fully
-//                connected layer; for a transposed convolution, the gather of the kernel taps that land
-//                on one output pixel), bias, activation
-//   L            the pixel stage: for each output value p, pixel(p, g_p) returns dL/dg_p; the last
-//                layer's activation derivative is applied to it
-//   L+1 .. 2L    input-VJP of layer L-1 down to 0: one input cotangent at a time (the gather of the
-//                weights that connect it to the layer's outputs), the previous layer's activation
-//                derivative applied to it; layer 0's go to dz
-// A unit is one such value. Its work is the multiply-adds it performs (fan-in; for a transposed
-// convolution, taps outside the input or output are not counted), a pixel unit counts PixelWork.
+//   0 .. L-1     forward of layer l, bias and activation included: a fully connected layer one output
+//                value (a dot product) per unit, a transposed convolution one output channel row per
+//                unit (each pixel the gather of the kernel taps that land on it)
+//   L            the pixel stage, one pixel per unit: pixel(p, g_p) returns dL/dg_p; the last layer's
+//                activation derivative is applied to it
+//   L+1 .. 2L    input-VJP of layer L-1 down to 0, the previous layer's activation derivative applied:
+//                a fully connected layer one input cotangent per unit (the gather of the weights that
+//                connect it to the outputs), a transposed convolution one input channel row per unit;
+//                layer 0's go to dz
+// A unit's work is the multiply-adds it performs (for a transposed convolution, taps outside the input
+// or output are not counted); a pixel unit counts PixelWork.
 // run_sliced_decoder() runs units in order until the cumulative work reaches a target, so that slice k
 // of S, run with target sliced_decoder_target(k, S), performs at most ceil(total / S) plus one unit's
 // work (the units cannot be split) and slice S - 1 finishes the sequence.
@@ -24,7 +25,9 @@
 // floating-point contraction, which may fuse the two loops' products differently). Against the fast
 // path it agrees to rounding. Why not the fast path's shifted GEMMs: their blocks are whole phases
 // over all output channels (one block of mvae128's third layer is ~1 M multiply-adds, more than one
-// period's budget), while a gather unit is at most one fan-in.
+// period's budget), while a unit here is at most one row (mvae128: at most 4,032 multiply-adds). Within
+// a row the interior columns run a fixed tap pattern without bounds checks, the border columns their
+// tap lists (ConvTGather).
 //
 // State: a SlicedDecoderCursor (where the sequence is and the work done so far; a few words, the
 // caller keeps it with its other state) and the DecoderWorkspace (values and cotangents). The input z
@@ -99,16 +102,92 @@ struct ConvTGather {
   static constexpr auto vjp_rows = vjp_taps<G::ih, G::oh>();
   static constexpr auto vjp_cols = vjp_taps<G::iw, G::ow>();
   template <class List, std::size_t Count>
-  static constexpr std::uint64_t tap_sum(const std::array<List, Count>& lists) {
-    std::uint64_t n = 0;
-    for (const List& l : lists) n += static_cast<std::uint64_t>(l.count);
+  static constexpr int tap_sum(const std::array<List, Count>& lists) {
+    int n = 0;
+    for (const List& l : lists) n += l.count;
+    return n;
+  }
+  template <class List, std::size_t Count>
+  static constexpr int tap_max(const std::array<List, Count>& lists) {
+    int n = 0;
+    for (const List& l : lists) n = l.count > n ? l.count : n;
     return n;
   }
   // Every (output pixel, input pixel) pair is one multiply-add per channel pair, in either direction.
-  static constexpr std::uint64_t work =
-      static_cast<std::uint64_t>(G::ci) * G::co * tap_sum(forward_rows) * tap_sum(forward_cols);
-  static_assert(work == static_cast<std::uint64_t>(G::ci) * G::co * tap_sum(vjp_rows) * tap_sum(vjp_cols),
+  static constexpr std::uint64_t work = static_cast<std::uint64_t>(G::ci) * G::co * tap_sum(forward_rows) *
+                                        static_cast<std::uint64_t>(tap_sum(forward_cols));
+  static_assert(work == static_cast<std::uint64_t>(G::ci) * G::co * tap_sum(vjp_rows) *
+                            static_cast<std::uint64_t>(tap_sum(vjp_cols)),
                 "the forward and the VJP see the same tap pairs");
+
+  // A row unit's columns, split so that the inner loops have no bounds checks: the interior columns
+  // (every tap of their column phase inside the input / output) run a fixed tap pattern; the few
+  // border columns run their tap lists.
+  //   forward  output column ox = s b + px reads input column b + off[j] through tap kx[j], j ascending
+  //            (ascending kx: the reference order), for b in [b_lo, b_hi)
+  //   VJP      input column ix meets output column s ix - p + kx for every kx, for ix in [vjp_lo, vjp_hi)
+  struct ForwardPhase {
+    int px = 0, taps = 0, b_lo = 0, b_hi = 0;
+    std::array<int, forward_max> kx{}, off{};
+  };
+  static constexpr std::array<ForwardPhase, G::s> forward_phases = [] {
+    std::array<ForwardPhase, G::s> out{};
+    for (int px = 0; px < G::s; ++px) {
+      ForwardPhase& f = out[px];
+      f.px = px;
+      for (int kx = 0; kx < G::k; ++kx) {
+        if ((px + G::p - kx) % G::s != 0) continue;
+        f.kx[f.taps] = kx;
+        f.off[f.taps] = (px + G::p - kx) / G::s;  // exact: px + p - kx is a multiple of s
+        ++f.taps;
+      }
+      const int cols = (G::ow - px + G::s - 1) / G::s;
+      int lo = 0, hi = cols;
+      for (int j = 0; j < f.taps; ++j) {
+        lo = -f.off[j] > lo ? -f.off[j] : lo;
+        hi = G::iw - f.off[j] < hi ? G::iw - f.off[j] : hi;
+      }
+      f.b_lo = lo < hi ? lo : 0;
+      f.b_hi = lo < hi ? hi : 0;
+    }
+    return out;
+  }();
+  static constexpr bool forward_interior(int ox) {
+    const ForwardPhase& f = forward_phases[ox % G::s];
+    const int b = ox / G::s;
+    return b >= f.b_lo && b < f.b_hi;
+  }
+  static constexpr int vjp_lo = [] {
+    int i = 0;
+    while (i < G::iw && i * G::s - G::p < 0) ++i;
+    return i;
+  }();
+  static constexpr int vjp_hi = [] {
+    int i = G::iw;
+    while (i > vjp_lo && (i - 1) * G::s - G::p + G::k > G::ow) --i;
+    return i;
+  }();
+  // Border columns, ascending: forward output columns outside every phase's interior; VJP input columns
+  // outside [vjp_lo, vjp_hi).
+  template <bool Forward>
+  static constexpr auto border_columns() {
+    constexpr int extent = Forward ? G::ow : G::iw;
+    std::array<int, extent + 1> out{};  // out[extent]: the count
+    for (int c = 0; c < extent; ++c) {
+      const bool interior = Forward ? forward_interior(c) : (c >= vjp_lo && c < vjp_hi);
+      if (!interior) out[out[extent]++] = c;
+    }
+    return out;
+  }
+  static constexpr auto forward_border = border_columns<true>();
+  static constexpr auto vjp_border = border_columns<false>();
+  static_assert([] {  // the interior columns use every tap their list has
+    for (int ox = 0; ox < G::ow; ++ox)
+      if (forward_interior(ox) && forward_cols[ox].count != forward_phases[ox % G::s].taps) return false;
+    for (int ix = vjp_lo; ix < vjp_hi; ++ix)
+      if (vjp_cols[ix].count != G::k) return false;
+    return true;
+  }(), "interior columns");
 };
 
 template <class L>
@@ -120,7 +199,26 @@ constexpr std::uint64_t layer_work() {
   }
 }
 
-// The largest single unit of layer L: forward (one output) and VJP (one input cotangent).
+// Units per stage: a fully connected layer's outputs (forward) or inputs (VJP) one value at a time; a
+// transposed convolution's one channel row at a time (out.c x out.h forward, in.c x in.h VJP).
+template <class L>
+constexpr std::uint32_t forward_units() {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    return static_cast<std::uint32_t>(L::desc.out.size());
+  } else {
+    return static_cast<std::uint32_t>(L::desc.out.c * L::desc.out.h);
+  }
+}
+template <class L>
+constexpr std::uint32_t vjp_units() {
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    return static_cast<std::uint32_t>(L::desc.in.size());
+  } else {
+    return static_cast<std::uint32_t>(L::desc.in.c * L::desc.in.h);
+  }
+}
+
+// The largest single unit of layer L, forward or VJP.
 template <class L>
 constexpr std::uint32_t layer_max_unit() {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
@@ -128,17 +226,14 @@ constexpr std::uint32_t layer_max_unit() {
     return static_cast<std::uint32_t>(in > out ? in : out);
   } else {
     using C = ConvTGather<L>;
-    int fr = 0, fc = 0, vr = 0, vc = 0;
-    for (const auto& l : C::forward_rows) fr = l.count > fr ? l.count : fr;
-    for (const auto& l : C::forward_cols) fc = l.count > fc ? l.count : fc;
-    for (const auto& l : C::vjp_rows) vr = l.count > vr ? l.count : vr;
-    for (const auto& l : C::vjp_cols) vc = l.count > vc ? l.count : vc;
-    const int forward = C::G::ci * fr * fc, vjp = C::G::co * vr * vc;
+    const int forward = C::G::ci * C::tap_max(C::forward_rows) * C::tap_sum(C::forward_cols);
+    const int vjp = C::G::co * C::tap_max(C::vjp_rows) * C::tap_sum(C::vjp_cols);
     return static_cast<std::uint32_t>(forward > vjp ? forward : vjp);
   }
 }
 
-// Output value e of layer L from input x; returns its work.
+// Forward unit e of layer L from input x (one output value, or one output channel row); returns its work.
+// Each output value is summed as the reference loop sums it: bias, then ci, ky, kx ascending.
 template <class T, class L>
 std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
   constexpr auto A = L::desc.activation;
@@ -152,52 +247,91 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
   } else {
     using C = ConvTGather<L>;
     using G = typename C::G;
-    constexpr std::uint32_t plane = static_cast<std::uint32_t>(G::oh) * G::ow;
-    const int co = static_cast<int>(e / plane);
-    const std::uint32_t rest = e - static_cast<std::uint32_t>(co) * plane;
-    const int oy = static_cast<int>(rest / G::ow), ox = static_cast<int>(rest % G::ow);
+    const int co = static_cast<int>(e / static_cast<std::uint32_t>(G::oh));
+    const int oy = static_cast<int>(e - static_cast<std::uint32_t>(co) * G::oh);
     const auto& rows = C::forward_rows[oy];
-    const auto& cols = C::forward_cols[ox];
-    T acc = T(L::bias[co]);
+    T* y_row = y + (static_cast<std::size_t>(co) * G::oh + oy) * G::ow;
+    const T bias = T(L::bias[co]);
+    for (int ox = 0; ox < G::ow; ++ox) y_row[ox] = bias;
     for (int ci = 0; ci < G::ci; ++ci)
       for (int a = 0; a < rows.count; ++a) {
         const T* x_row = x + (static_cast<std::size_t>(ci) * G::ih + rows.at[a]) * G::iw;
-        for (int b = 0; b < cols.count; ++b)
-          acc += T(L::weight[G::w_index(ci, co, rows.tap[a], cols.tap[b])]) * x_row[cols.at[b]];
+        const float* w = &L::weight[G::w_index(ci, co, rows.tap[a], 0)];  // w[kx]
+        // Each phase's taps unrolled at compile time, their weights held in locals (y_row may alias the
+        // weights as far as the compiler knows, so it would reload them after every store).
+        [&]<std::size_t... P>(std::index_sequence<P...>) {
+          (
+              [&] {
+                constexpr auto& f = C::forward_phases[P];
+                [&]<std::size_t... J>(std::index_sequence<J...>) {
+                  const T wv[] = {T(w[f.kx[J]])..., T(0)};
+                  for (int b = f.b_lo; b < f.b_hi; ++b) {
+                    T acc = y_row[G::s * b + f.px];
+                    ((acc += wv[J] * x_row[b + f.off[J]]), ...);
+                    y_row[G::s * b + f.px] = acc;
+                  }
+                }(std::make_index_sequence<static_cast<std::size_t>(f.taps)>{});
+              }(),
+              ...);
+        }(std::make_index_sequence<static_cast<std::size_t>(G::s)>{});
+        for (int n = 0; n < C::forward_border[G::ow]; ++n) {
+          const int ox = C::forward_border[n];
+          const auto& cols = C::forward_cols[ox];
+          T acc = y_row[ox];
+          for (int j = 0; j < cols.count; ++j) acc += T(w[cols.tap[j]]) * x_row[cols.at[j]];
+          y_row[ox] = acc;
+        }
       }
-    y[e] = decoder_detail::activate<A>(acc);
-    return static_cast<std::uint32_t>(G::ci * rows.count * cols.count);
+    for (int ox = 0; ox < G::ow; ++ox) y_row[ox] = decoder_detail::activate<A>(y_row[ox]);
+    return static_cast<std::uint32_t>(G::ci * rows.count * C::tap_sum(C::forward_cols));
   }
 }
 
-// Input cotangent e of layer L, sum_o W[o][e] d[o] with d the layer's output cotangent (activation
-// derivative applied); its work in `work`.
-template <class T, class L>
-T vjp_unit(const T* d, std::uint32_t e, std::uint32_t& work) {
+// VJP unit e of layer L: input cotangents sum_o W[o][i] d[o] (d: the layer's output cotangent, its
+// activation derivative applied) into dx, one value (fully connected) or one input channel row
+// (transposed convolution, each value summed as the reference loop sums it: co, ky, kx ascending), each
+// then mapped through post(index, value) (the previous layer's activation derivative, or nothing);
+// returns its work.
+template <class T, class L, class Post>
+std::uint32_t vjp_unit(const T* d, T* dx, std::uint32_t e, Post&& post) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     T acc = T(0);
     for (std::size_t o = 0; o < out; ++o) acc += T(L::weight[o * in + e]) * d[o];
-    work = static_cast<std::uint32_t>(out);
-    return acc;
+    dx[e] = post(std::size_t{e}, acc);
+    return static_cast<std::uint32_t>(out);
   } else {
     using C = ConvTGather<L>;
     using G = typename C::G;
-    constexpr std::uint32_t plane = static_cast<std::uint32_t>(G::ih) * G::iw;
-    const int ci = static_cast<int>(e / plane);
-    const std::uint32_t rest = e - static_cast<std::uint32_t>(ci) * plane;
-    const int iy = static_cast<int>(rest / G::iw), ix = static_cast<int>(rest % G::iw);
+    const int ci = static_cast<int>(e / static_cast<std::uint32_t>(G::ih));
+    const int iy = static_cast<int>(e - static_cast<std::uint32_t>(ci) * G::ih);
     const auto& rows = C::vjp_rows[iy];
-    const auto& cols = C::vjp_cols[ix];
-    T acc = T(0);
+    const std::size_t row_start = (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
+    T* dx_row = dx + row_start;
+    for (int ix = 0; ix < G::iw; ++ix) dx_row[ix] = T(0);
     for (int co = 0; co < G::co; ++co)
       for (int a = 0; a < rows.count; ++a) {
         const T* d_row = d + (static_cast<std::size_t>(co) * G::oh + rows.at[a]) * G::ow;
-        for (int b = 0; b < cols.count; ++b)
-          acc += T(L::weight[G::w_index(ci, co, rows.tap[a], cols.tap[b])]) * d_row[cols.at[b]];
+        const float* w = &L::weight[G::w_index(ci, co, rows.tap[a], 0)];  // w[kx]
+        [&]<std::size_t... K>(std::index_sequence<K...>) {  // the k taps unrolled, weights in locals
+          const T wv[] = {T(w[K])...};
+          for (int ix = C::vjp_lo; ix < C::vjp_hi; ++ix) {
+            const T* src = d_row + (ix * G::s - G::p);
+            T acc = dx_row[ix];
+            ((acc += wv[K] * src[K]), ...);
+            dx_row[ix] = acc;
+          }
+        }(std::make_index_sequence<static_cast<std::size_t>(G::k)>{});
+        for (int n = 0; n < C::vjp_border[G::iw]; ++n) {
+          const int ix = C::vjp_border[n];
+          const auto& cols = C::vjp_cols[ix];
+          T acc = dx_row[ix];
+          for (int j = 0; j < cols.count; ++j) acc += T(w[cols.tap[j]]) * d_row[cols.at[j]];
+          dx_row[ix] = acc;
+        }
       }
-    work = static_cast<std::uint32_t>(G::co * rows.count * cols.count);
-    return acc;
+    for (int ix = 0; ix < G::iw; ++ix) dx_row[ix] = post(row_start + static_cast<std::size_t>(ix), dx_row[ix]);
+    return static_cast<std::uint32_t>(G::co * rows.count * C::tap_sum(C::vjp_cols));
   }
 }
 
@@ -268,7 +402,7 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
           using Layer = typename Shape::template layer<I>;
           const T* x = I == 0 ? z : ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0];
           T* y = ws.values.data() + Shape::values_offset[I];
-          constexpr std::uint32_t n = static_cast<std::uint32_t>(Layer::desc.out.size());
+          constexpr std::uint32_t n = sliced_detail::forward_units<Layer>();
           while (cursor.element < n && more())
             cursor.work_done += sliced_detail::forward_unit<T, Layer>(x, y, cursor.element++);
           if (cursor.element == n) next_stage();
@@ -293,20 +427,19 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
           const T* d = buffers[m % 2];
           T* dx = I == 0 ? dz : buffers[1 - m % 2];
           const T* y_in = ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0];
-          constexpr std::uint32_t n = static_cast<std::uint32_t>(Layer::desc.in.size());
-          while (cursor.element < n && more()) {
-            const std::uint32_t e = cursor.element++;
-            std::uint32_t work = 0;
-            const T v = sliced_detail::vjp_unit<T, Layer>(d, e, work);
+          constexpr std::uint32_t n = sliced_detail::vjp_units<Layer>();
+          const auto post = [y_in](std::size_t index, T v) {
             if constexpr (I == 0) {
               (void)y_in;
-              dx[e] = v;
+              (void)index;
+              return v;
             } else {
               using Previous = typename Shape::template layer<(I > 0 ? I - 1 : 0)>;
-              dx[e] = decoder_detail::activation_vjp<Previous::desc.activation>(y_in[e], v);
+              return decoder_detail::activation_vjp<Previous::desc.activation>(y_in[index], v);
             }
-            cursor.work_done += work;
-          }
+          };
+          while (cursor.element < n && more())
+            cursor.work_done += sliced_detail::vjp_unit<T, Layer>(d, dx, cursor.element++, post);
           if (cursor.element == n) next_stage();
         }() : void()), ...);
       }(std::make_index_sequence<Shape::count>{});
