@@ -31,3 +31,23 @@ add_test(NAME m7_consumer_package
           -DSOURCE=${PROJECT_SOURCE_DIR}/tests/consumer -DWEIGHTS=${MAIF_DATA_DIR}/golden/fixture32.safetensors
           -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} -DCODEGEN=${MAIF_CODEGEN_EXECUTABLE}
           -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer.cmake)
+
+# Opt-in (-DMAIF_M7_MVAE128=ON, needs data/weights/mvae128.safetensors): the shipped mvae128 MAIF's
+# instructions per control period under QEMU, joint-only, unsliced and sliced (m7_mvae128_main.cpp); a
+# measurement, not in the CI's M7 stage (its cross-compile of the 2.6 MB of weights takes about a minute).
+option(MAIF_M7_MVAE128 "Cortex-M7 image measuring the shipped mvae128 MAIF per control period" OFF)
+if(MAIF_M7_MVAE128)
+  maif_generate_model(TARGET maif_m7_model_mvae128 NAME mvae128 WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
+  add_executable(maif_m7_mvae128 m7_mvae128_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
+  target_link_libraries(maif_m7_mvae128 PRIVATE maif_m7_model_mvae128 maif_warnings)
+  target_include_directories(maif_m7_mvae128 PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)
+  target_link_options(maif_m7_mvae128 PRIVATE --specs=rdimon.specs -nostartfiles
+                      -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_mvae128.map)
+  set_target_properties(maif_m7_mvae128 PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)
+  if(MAIF_QEMU_ARM)
+    add_test(NAME m7_mvae128_icount
+      COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:maif_m7_mvae128> -DMACHINE=mps2-an500
+              -DCPU=cortex-m7 "-DPASS=m7-mvae128: DONE" -P ${PROJECT_SOURCE_DIR}/tests/mps2/run_qemu.cmake)
+    set_tests_properties(m7_mvae128_icount PROPERTIES LABELS measurement)
+  endif()
+endif()

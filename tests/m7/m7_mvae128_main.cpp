@@ -1,0 +1,95 @@
+// Instructions per control period of the shipped mvae128 MAIF on the Cortex-M7 under QEMU (opt-in:
+// -DMAIF_M7_MVAE128=ON, tests/m7/CMakeLists.txt): the C++ kernel on the fast path, a camera frame and a
+// goal image every 100 periods (10 Hz at 1 kHz; deterministic patterns, the arithmetic's cost does not
+// depend on the pixel values), joint-only (no images), unsliced, and sliced over 50 and 100 periods; and
+// a frame every 1000 periods sliced over 1000.
+// QEMU's instruction count (tests/mps2/systick.hpp), not a real M7's cycles; a measurement, never a
+// pass/fail criterion. The model's controller, state and workspace are static (~0.73 MB of RAM); only the
+// decoders' weights are linked (--gc-sections drops the encoders and the int16 arrays).
+#include <cstdint>
+#include <cstdio>
+
+#include "maif/kernel/maif.hpp"
+#include "maif/model/mvae128.hpp"
+#include "systick.hpp"
+
+namespace {
+
+namespace k = maif::kernel;
+using Model = maif::model::mvae128;
+using Kernel = k::Maif<float, Model, k::DecoderPath::fast>;
+Kernel::State state;
+Kernel::Workspace workspace;
+float camera_image[Model::image_size], goal_image[Model::image_size];
+std::uint32_t durations[1024];
+
+void report(const char* name, std::size_t count, double per_tick) {
+  for (std::size_t i = 1; i < count; ++i) {  // insertion sort, no library call
+    const std::uint32_t v = durations[i];
+    std::size_t j = i;
+    for (; j > 0 && durations[j - 1] > v; --j) durations[j] = durations[j - 1];
+    durations[j] = v;
+  }
+  double sum = 0;
+  for (std::size_t i = 0; i < count; ++i) sum += durations[i];
+  const std::size_t p99 = (count * 99 + 99) / 100 - 1;
+  std::printf("m7-mvae128: %-16s %4u periods: instructions per period worst %9.0f  p99 %9.0f  mean %9.0f\n", name,
+              static_cast<unsigned>(count), durations[count - 1] * per_tick, durations[p99] * per_tick,
+              sum / static_cast<double>(count) * per_tick);
+}
+
+void measure(const char* name, int period, int slices, bool images, std::size_t periods, double per_tick) {
+  k::MaifParameters<float, Model> p = k::tuned_parameters<float, Model>(k::MaifTuning<float>{}, 0.001f);
+  p.visual_period = period;
+  p.visual_slices = slices;
+  if (const char* e = k::parameters_error(p)) {
+    std::printf("m7-mvae128: %s: %s\n", name, e);
+    return;
+  }
+  const Kernel maif(p, k::panda_joint_limits<float>());
+  float z0[Model::latent_size];
+  for (std::size_t i = 0; i < Model::latent_size; ++i) {
+    z0[i] = 0.05f * static_cast<float>(static_cast<int>(i % 9) - 4);
+    state.z[i] = z0[i];
+  }
+  k::JointSensors<float, 7> sensors{};
+  sensors.q = maif.decode_joints(state, workspace);
+  maif.reset(state, z0, sensors);
+  k::MaifGoal<float, 7> goal{};
+  for (std::size_t j = 0; j < 7; ++j) goal.q[j] = sensors.q[j] + 0.05f;
+  goal.image = images ? goal_image : nullptr;
+  unsigned updates = 0, faults = 0;
+  for (std::size_t s = 0; s < periods; ++s) {
+    const std::uint32_t t0 = maif::mps2::now();
+    const Kernel::Output out = maif.step(state, workspace, sensors, images ? camera_image : nullptr, goal);
+    durations[s] = maif::mps2::now() - t0;
+    updates += out.visual_updated ? 1u : 0u;
+    faults += out.status.fault() ? 1u : 0u;
+  }
+  std::printf("m7-mvae128: %s: visual_period %d, visual_slices %d, %u image updates, %u faults\n", name, period,
+              slices, updates, faults);
+  report(name, periods, per_tick);
+}
+
+}  // namespace
+
+int main() {
+  maif::mps2::start_systick();
+  const double per_tick = static_cast<double>(maif::mps2::calibration_instructions) /
+                          static_cast<double>(maif::mps2::calibration_ticks());
+  std::printf("m7-mvae128: %.3f instructions per SysTick tick (calibrated); controller + state + workspace %u B\n",
+              per_tick, static_cast<unsigned>(sizeof(Kernel) + sizeof state + sizeof workspace));
+  for (std::size_t i = 0; i < Model::image_size; ++i) {
+    camera_image[i] = static_cast<float>(i % 29) / 28.0f;
+    goal_image[i] = static_cast<float>(i % 17) / 16.0f;
+  }
+  constexpr std::size_t periods = 300;  // three camera frames
+  measure("joint-only", 100, 1, false, periods, per_tick);
+  measure("unsliced", 100, 1, true, periods, per_tick);
+  measure("sliced 50", 100, 50, true, periods, per_tick);
+  measure("sliced 100", 100, 100, true, periods, per_tick);
+  // The slicing that fits the joint pathway's leftover (480k - ~402k per period): one frame per second.
+  measure("sliced 1000", 1000, 1000, true, 1000, per_tick);
+  std::printf("m7-mvae128: DONE\n");
+  return 0;
+}
