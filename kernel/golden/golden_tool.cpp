@@ -1,6 +1,7 @@
 #include "golden_tool.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -14,7 +15,7 @@ namespace maif::golden {
 namespace {
 int usage(const char* program) {
   std::fprintf(stderr,
-               "usage: %s record paif|bpc|paif_q16|bpc_q16|maif_fixture32|maif_mvae128 --out FILE\n"
+               "usage: %s record paif|bpc|paif_q16|bpc_q16|maif_fixture32|maif_mvae128 --out FILE [--steps N]\n"
                "       %s check FILE...\n",
                program, program);
   return 2;
@@ -37,12 +38,24 @@ int golden_main(int argc, const char* const* argv, const maif_model* const* mode
     return status;
   }
   if (verb == "record") {
-    if (argc != 5 || std::strcmp(argv[3], "--out") != 0) return usage(program);
+    // --steps N: a shorter (or longer) trace of the same controller and seed, e.g. the fuzzer's seeds
+    // (tests/fuzz/golden_seeds); the committed data/golden traces use the standard length.
+    if ((argc != 5 && argc != 7) || std::strcmp(argv[3], "--out") != 0) return usage(program);
+    if (argc == 7 && std::strcmp(argv[5], "--steps") != 0) return usage(program);
     const std::string name = argv[2];
     RecordOptions o;
     if (!standard_options(name, o)) {
       std::fprintf(stderr, "%s: error: no golden trace named '%s'\n", program, name.c_str());
       return 2;
+    }
+    if (argc == 7) {
+      char* end = nullptr;
+      const unsigned long steps = std::strtoul(argv[6], &end, 10);
+      if (end == argv[6] || *end != '\0' || argv[6][0] == '-' || steps < 1 || steps > 1000000) {
+        std::fprintf(stderr, "%s: error: --steps: expected an integer in [1, 1000000], got '%s'\n", program, argv[6]);
+        return 2;
+      }
+      o.steps = static_cast<std::uint32_t>(steps);
     }
     if (o.controller == Controller::maif) {
       const std::string arch = name.substr(std::strlen("maif_"));

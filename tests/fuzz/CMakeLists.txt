@@ -7,7 +7,7 @@
 #   fuzz_golden       golden-trace files and their replay (kernel/golden/, with the fixture32 model)
 # Seed corpora: corpus/<target>/, written by maif-fuzz-seeds (make_seeds.cpp) from the project's own
 # writers; the test fuzz_corpus_is_current checks that the committed files are its output. fuzz_golden's
-# seeds are the committed traces themselves (data/golden/, run_fuzzers.sh).
+# seeds are short traces recorded by maif-golden (golden_seeds/, checked by ctest golden_fuzz_seeds_check).
 # The targets are built with -DMAIF_FUZZ=ON by clang (see the root CMakeLists) as `maif_fuzzers`;
 # .ci/setup test runs each for 30 s: ./fuzz_X -max_total_time=30 NEW_DIR tests/fuzz/corpus/X
 

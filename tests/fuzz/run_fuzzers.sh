@@ -18,10 +18,11 @@ run_one() {  # run_one TARGET
   local t=$1
   rm -rf "$work/$t"
   mkdir -p "$work/$t"
-  local start=$SECONDS seeds="$top/tests/fuzz/corpus/$t" extra=()
-  # The golden-trace reader's seeds are the committed traces (up to 282 KB each).
-  [ "$t" = golden ] && seeds="$top/data/golden" extra=(-max_len=300000)
-  "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
+  local start=$SECONDS seeds="$top/tests/fuzz/corpus/$t"
+  # The golden-trace reader's seeds: 24-step traces of each controller (maif-golden record --steps 24;
+  # checked by ctest golden_fuzz_seeds_check), small enough for thousands of replays a second.
+  [ "$t" = golden ] && seeds="$top/tests/fuzz/golden_seeds"
+  "$bin/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$work/crash-$t-" "$work/$t" "$seeds" >"$work/$t.log" 2>&1
   local rc=$?
   echo $((SECONDS - start)) >"$work/$t.seconds"

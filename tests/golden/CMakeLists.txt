@@ -10,6 +10,14 @@ add_dependencies(golden_tests maif-golden)
 set(golden ${PROJECT_SOURCE_DIR}/data/golden)
 add_test(NAME golden_check COMMAND maif-golden check ${golden}/paif.golden ${golden}/bpc.golden
                                    ${golden}/maif_fixture32.golden ${golden}/paif_q16.golden ${golden}/bpc_q16.golden)
+# The golden fuzzer's seeds (tests/fuzz/golden_seeds: `maif-golden record NAME --steps 24`) must stay
+# valid traces of the current kernel, so they are checked like the committed ones; --steps is range-checked.
+set(seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/golden_seeds)
+add_test(NAME golden_fuzz_seeds_check COMMAND maif-golden check ${seeds}/paif.golden ${seeds}/bpc.golden
+                                              ${seeds}/maif_fixture32.golden ${seeds}/paif_q16.golden ${seeds}/bpc_q16.golden)
+add_test(NAME golden_record_refuses_bad_steps
+         COMMAND maif-golden record paif --out ${CMAKE_CURRENT_BINARY_DIR}/refused.golden --steps 0)
+set_tests_properties(golden_record_refuses_bad_steps PROPERTIES WILL_FAIL TRUE)
 
 # The fixed-point traces replayed by a build at -O3 -march=native (its own copy of the replay and the
 # kernels): the same bits as the recording, which the Cortex-M3 image also replays (tests/m3).
