@@ -146,6 +146,13 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
           static_cast<unsigned long>(info.image_height * info.image_width));
       return finish();
     }
+    // The paper's start-up is 300 iterations and the recorders use 10-20; a header asking for more than
+    // max_warm_up is corrupt, and replaying it would run for hours (found by fuzz_golden).
+    if (warm_up > max_warm_up) {
+      say(r, path, "warm-up of %lu iterations, more than %lu", static_cast<unsigned long>(warm_up),
+          static_cast<unsigned long>(max_warm_up));
+      return finish();
+    }
   } else if (image_size != 0 || warm_up != 0) {
     say(r, path, "a %s file with images or warm-up", kind_name(kind));
     return finish();

@@ -38,6 +38,7 @@ inline constexpr std::uint32_t magic_0 = 0x4649414du;  // "MAIF"
 inline constexpr std::uint32_t magic_1 = 0x444c4f47u;  // "GOLD"
 inline constexpr std::uint32_t trailer_magic = 0x444e4547u;  // "GEND"
 inline constexpr std::size_t hash_words = 16;
+inline constexpr std::uint32_t max_warm_up = 10000;  // MAIF start-up iterations a file may ask for
 
 // 4 and 5: the Q15.16 kernels, every real as its raw Q-format integer (golden_fixed.hpp).
 enum class Controller : std::uint32_t { paif = 1, bpc = 2, maif = 3, paif_q16 = 4, bpc_q16 = 5 };

@@ -86,6 +86,14 @@ TEST_CASE("golden: truncated, foreign, corrupt and missing files are refused wit
   other_model[4 * 4 + 7] ^= 0x01;  // one hex digit of the model hash
   require_refused(write_bytes("model", other_model), "model sha256");
 
+  // The MAIF header's warm-up count (word 22, after the magic, version, kind, hash, steps and image
+  // size) beyond max_warm_up: refused before any replay (fuzz_golden found a header asking for
+  // 0x0d000000 iterations, which replayed for hours).
+  REQUIRE(good[4 * 22] == 20);  // the standard fixture32 trace warms up 20 iterations
+  std::vector<unsigned char> long_warm_up = good;
+  put_word(long_warm_up, 22, 0x0d000000u);
+  require_refused(write_bytes("warm_up", long_warm_up), "warm-up of 218103808 iterations, more than 10000");
+
   std::vector<unsigned char> not_golden = good;
   not_golden[0] = 'X';
   require_refused(write_bytes("magic", not_golden), "no MAIFGOLD magic");
