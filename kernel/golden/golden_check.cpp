@@ -132,6 +132,15 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   const maif_model* model = nullptr;
   maif_model_info info{};
   if (kind == 3) {
+    // The hash is printed in the refusal below: it must be hex digits, not arbitrary bytes (a newline
+    // in it broke the one-line message; found by fuzz_golden).
+    for (std::size_t i = 0; i < hash_words * 4; ++i) {
+      const char c = hash[i];
+      if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) {
+        say(r, path, "the model hash is not 64 lower-case hex digits");
+        return finish();
+      }
+    }
     for (std::size_t i = 0; i < model_count && !model; ++i) {
       maif_maif_model_info_get(models[i], &info);
       if (std::strncmp(info.weights_sha256, hash, hash_words * 4) == 0) model = models[i];

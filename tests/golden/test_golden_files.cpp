@@ -94,6 +94,12 @@ TEST_CASE("golden: truncated, foreign, corrupt and missing files are refused wit
   put_word(long_warm_up, 22, 0x0d000000u);
   require_refused(write_bytes("warm_up", long_warm_up), "warm-up of 218103808 iterations, more than 10000");
 
+  // A model hash with a byte that is not a hex digit (fuzz_golden: a newline there reached the
+  // one-line message): refused as such.
+  std::vector<unsigned char> bad_hash = good;
+  bad_hash[4 * 4 + 10] = '\n';
+  require_refused(write_bytes("hash_bytes", bad_hash), "not 64 lower-case hex digits");
+
   std::vector<unsigned char> not_golden = good;
   not_golden[0] = 'X';
   require_refused(write_bytes("magic", not_golden), "no MAIFGOLD magic");
