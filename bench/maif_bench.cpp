@@ -7,6 +7,8 @@
 //     time, else the seeded random-init fixture: the cost does not depend on the values), 128x128,
 //     float, fast path, the image terms on every step (the worst case) and every 10th step (a 100 Hz
 //     camera in the 1 kHz loop); the reference path on fewer steps, to show what the fast path gains;
+//   - MAIF in fixed point (maif_fixed.hpp: the Q15.16 law, mvae128's int16 decoders), fast and
+//     reference integer paths, when the model header carries integer weights (maif-codegen --quantize);
 //   - MAIF, the paper's architecture, fewer steps (it is ~2x the work);
 //   - PAIF and BPC (float), same loop;
 //   - if libtorch was found at configure time: both decoders of each architecture in libtorch
@@ -45,6 +47,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "decoupled_joints.hpp"
@@ -61,6 +64,7 @@
 
 #include "maif/kernel/kernel.hpp"
 #include "maif/kernel/maif.hpp"
+#include "maif/kernel/maif_fixed.hpp"
 #include "maif/model/paper_random.hpp"
 #ifdef MAIF_BENCH_TRAINED_MVAE128
 #include "maif/model/mvae128.hpp"
@@ -95,25 +99,50 @@ JointVector<float, 7> goal_at(int k) {
   return r;
 }
 
-template <class Model, DecoderPath Path>
+// T is float or a fixed-point format (maif_fixed.hpp: the model's int16 decoders, the law in Q formats);
+// the parameters are the tuned float defaults, converted once for fixed point.
+template <class T, class Model, DecoderPath Path>
 struct MaifRig {
-  Maif<float, Model, Path> maif;
-  MaifState<float, Model> state{};
-  MaifWorkspace<float, Model> ws{};
-  std::array<float, Model::image_size> image{}, goal_image{};
-  explicit MaifRig(int visual_period)
-      : maif([&] {
-          MaifParameters<float, Model> p;
-          p.visual_period = visual_period;
-          return p;
-        }(), panda_joint_limits<float>()) {
+  Maif<T, Model, Path> maif;
+  MaifState<T, Model> state{};
+  MaifWorkspace<T, Model> ws{};
+  std::array<T, Model::image_size> image{}, goal_image{};
+  static MaifParameters<T, Model> parameters(int visual_period) {
+    // The tuned defaults (maif_parameters.hpp), as `maif sim` runs them. A step's cost does not depend
+    // on the values as long as it does not fault (a fault returns early): each row counts its faults.
+    auto p = tuned_parameters<float, Model>(MaifTuning<float>{}, 0.001f);
+    p.visual_period = visual_period;
+    if constexpr (std::is_same_v<T, float>) {
+      return p;
+    } else {
+      return fixed_parameters<T>(p);
+    }
+  }
+  explicit MaifRig(int visual_period) : maif(parameters(visual_period), panda_joint_limits<T>()) {
     for (std::size_t i = 0; i < image.size(); ++i) {
       const double x = static_cast<double>(i % Model::image_width), y = static_cast<double>(i / Model::image_width);
-      image[i] = static_cast<float>(0.5 + 0.4 * std::sin(0.05 * x) * std::cos(0.07 * y));
-      goal_image[i] = static_cast<float>(0.5 + 0.4 * std::cos(0.06 * x) * std::sin(0.04 * y));
+      image[i] = T(0.5 + 0.4 * std::sin(0.05 * x) * std::cos(0.07 * y));
+      goal_image[i] = T(0.5 + 0.4 * std::cos(0.06 * x) * std::sin(0.04 * y));
     }
   }
 };
+
+template <class T>
+JointSensors<T, 7> sensors_as(const JointSensors<float, 7>& f) {
+  JointSensors<T, 7> s{};
+  for (std::size_t i = 0; i < 7; ++i) {
+    s.q[i] = T(f.q[i]);
+    s.qdot[i] = T(f.qdot[i]);
+  }
+  return s;
+}
+
+template <class T>
+JointVector<T, 7> vector_as(const JointVector<float, 7>& f) {
+  JointVector<T, 7> v{};
+  for (std::size_t i = 0; i < 7; ++i) v[i] = T(f[i]);
+  return v;
+}
 
 double thread_cpu_us() {
   timespec ts{};
@@ -121,20 +150,22 @@ double thread_cpu_us() {
   return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
 }
 
-template <class Model, DecoderPath Path>
-std::vector<double> time_maif(int steps, int visual_period, double& checksum, std::vector<double>& cpu_us) {
-  auto rig = std::make_unique<MaifRig<Model, Path>>(visual_period);
+// Faulted steps (a fault returns early and would flatter the timing) are counted into `faults`.
+template <class T, class Model, DecoderPath Path>
+std::vector<double> time_maif(int steps, int visual_period, double& checksum, std::vector<double>& cpu_us,
+                              std::uint64_t& faults) {
+  auto rig = std::make_unique<MaifRig<T, Model, Path>>(visual_period);
   maif::bench::DecoupledJoints plant;
-  std::array<float, Model::latent_size> z0{};
-  for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = 0.3f * std::sin(0.41f * static_cast<float>(i));
-  rig->maif.reset(rig->state, z0.data(), sensors_of(plant));
-  rig->maif.warm_up(rig->state, rig->ws, sensors_of(plant), rig->image.data(), 10);
+  std::array<T, Model::latent_size> z0{};
+  for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = T(0.3f * std::sin(0.41f * static_cast<float>(i)));
+  rig->maif.reset(rig->state, z0.data(), sensors_as<T>(sensors_of(plant)));
+  rig->maif.warm_up(rig->state, rig->ws, sensors_as<T>(sensors_of(plant)), rig->image.data(), 10);
   std::vector<double> us;
   us.reserve(static_cast<std::size_t>(steps));
   const int warmup = std::min(steps / 10, 1000);
   for (int k = -warmup; k < steps; ++k) {
-    const JointSensors<float, 7> sensors = sensors_of(plant);
-    const MaifGoal<float, 7> goal{goal_at(k + warmup), rig->goal_image.data()};
+    const JointSensors<T, 7> sensors = sensors_as<T>(sensors_of(plant));
+    const MaifGoal<T, 7> goal{vector_as<T>(goal_at(k + warmup)), rig->goal_image.data()};
     const double c0 = thread_cpu_us();
     const auto t0 = Clock::now();
     const auto out = rig->maif.step(rig->state, rig->ws, sensors, rig->image.data(), goal);
@@ -143,6 +174,7 @@ std::vector<double> time_maif(int steps, int visual_period, double& checksum, st
     if (k >= 0) {
       us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
       cpu_us.push_back(c1 - c0);
+      faults += out.status.fault() ? 1 : 0;
     }
     std::array<double, 7> tau{};
     for (std::size_t i = 0; i < 7; ++i) tau[i] = static_cast<double>(out.torque[i]);
@@ -314,6 +346,7 @@ struct Row {
   double gflops_p50 = 0;  // 2 * multiply-adds / p50; 0 where not meaningful
   bool has_cpu = false;
   Stats cpu;  // thread CPU time per step (MAIF rows)
+  std::uint64_t faults = 0;  // timed steps that faulted (MAIF rows)
 };
 
 }  // namespace
@@ -321,12 +354,14 @@ struct Row {
 int main(int argc, char** argv) {
   CLI::App app{"maif-bench: MAIF step latency (mvae128, paper) next to PAIF, BPC, libtorch and oneDNN, one core"};
   std::string json_path;
-  int steps = 100000, paper_steps = 5000, reference_steps = 100;
+  int steps = 100000, paper_steps = 5000, reference_steps = 100, q16_steps = 5000;
   int torch_steps = 3000, torch_paper_steps = 1000, dnnl_steps = 20000, dnnl_paper_steps = 20000;
   int cpu = -2;
   app.add_option("--json", json_path, "write the results as JSON to this file")->required();
   app.add_option("--steps", steps, "timed steps for MAIF mvae128 (fast path), PAIF and BPC")->check(CLI::Range(100, 100000000));
   app.add_option("--paper-steps", paper_steps, "timed steps for MAIF with the paper's architecture")->check(CLI::Range(10, 100000000));
+  app.add_option("--q16-steps", q16_steps, "timed steps for the fixed-point MAIF (Q15.16, int16 decoders; fast path)")
+      ->check(CLI::Range(10, 100000000));
   app.add_option("--reference-steps", reference_steps, "timed steps for the reference path")->check(CLI::Range(10, 100000000));
   app.add_option("--torch-steps", torch_steps, "timed calls for libtorch mvae128 (builds with libtorch only)")
       ->check(CLI::Range(10, 100000000));
@@ -384,9 +419,11 @@ int main(int argc, char** argv) {
   constexpr auto mv_macs = Maif<float, Mv>::multiply_adds(true), pa_macs = Maif<float, Pa>::multiply_adds(true);
   std::vector<Row> rows;
   std::vector<double> cpu_samples;
+  std::uint64_t faults = 0;  // faulted timed MAIF steps of the row being timed
   auto add = [&](std::string name, std::string model, std::string path, int period, std::uint64_t macs,
                  const std::vector<double>& us) {
-    Row r{std::move(name), std::move(model), std::move(path), period, macs, summarise(us), 0, false, {}};
+    Row r{std::move(name), std::move(model), std::move(path), period, macs, summarise(us), 0, false, {}, faults};
+    faults = 0;
     if (period == 1) r.gflops_p50 = 2.0 * static_cast<double>(macs) / (r.stats.p50 * 1e3);
     if (!cpu_samples.empty()) {
       r.has_cpu = true;
@@ -396,14 +433,30 @@ int main(int argc, char** argv) {
     rows.push_back(r);
   };
   [[maybe_unused]] const std::size_t maif_mv_row = rows.size();  // the MAIF steps the anchors are compared with
-  add("maif", std::string(Mv::name), "fast", 1, mv_macs, time_maif<Mv, DecoderPath::fast>(steps, 1, checksum, cpu_samples));
-  add("maif", std::string(Mv::name), "fast", 10, mv_macs, time_maif<Mv, DecoderPath::fast>(steps, 10, checksum, cpu_samples));
+  add("maif", std::string(Mv::name), "fast", 1, mv_macs,
+      time_maif<float, Mv, DecoderPath::fast>(steps, 1, checksum, cpu_samples, faults));
+  add("maif", std::string(Mv::name), "fast", 10, mv_macs,
+      time_maif<float, Mv, DecoderPath::fast>(steps, 10, checksum, cpu_samples, faults));
   add("maif", std::string(Mv::name), "reference", 1, mv_macs,
-      time_maif<Mv, DecoderPath::reference>(reference_steps, 1, checksum, cpu_samples));
+      time_maif<float, Mv, DecoderPath::reference>(reference_steps, 1, checksum, cpu_samples, faults));
+  // The fixed-point step (Q15.16 law, int16 decoders) where the model carries integer weights.
+  [[maybe_unused]] std::size_t maif_q16_row = 0;
+  if constexpr (QuantizedMaifModel<Mv>) {
+    maif_q16_row = rows.size();
+    add("maif-q16", std::string(Mv::name), "int16 fast", 1, mv_macs,
+        time_maif<Q15_16, Mv, DecoderPath::fast>(q16_steps, 1, checksum, cpu_samples, faults));
+    add("maif-q16", std::string(Mv::name), "int16 fast", 10, mv_macs,
+        time_maif<Q15_16, Mv, DecoderPath::fast>(q16_steps, 10, checksum, cpu_samples, faults));
+    add("maif-q16", std::string(Mv::name), "int16 ref", 1, mv_macs,
+        time_maif<Q15_16, Mv, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples, faults));
+  } else {
+    (void)q16_steps;
+  }
   [[maybe_unused]] const std::size_t maif_pa_row = rows.size();
-  add("maif", std::string(Pa::name), "fast", 1, pa_macs, time_maif<Pa, DecoderPath::fast>(paper_steps, 1, checksum, cpu_samples));
+  add("maif", std::string(Pa::name), "fast", 1, pa_macs,
+      time_maif<float, Pa, DecoderPath::fast>(paper_steps, 1, checksum, cpu_samples, faults));
   add("maif", std::string(Pa::name), "reference", 1, pa_macs,
-      time_maif<Pa, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples));
+      time_maif<float, Pa, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples, faults));
 #ifdef MAIF_BENCH_HAVE_ANCHOR
   std::vector<AnchorComparison> comparisons;
   auto add_anchor = [&](const std::string& anchor, const std::string& model, std::size_t maif_row, const Agreement& a,
@@ -483,6 +536,19 @@ int main(int argc, char** argv) {
               std::string(Mv::name).c_str(), 100.0 * flop_bound_us(mv_macs) / rows[maif_mv_row].cpu.p50,
               std::string(Pa::name).c_str(), 100.0 * flop_bound_us(pa_macs) / rows[maif_pa_row].cpu.p50,
               std::string(Mv::name).c_str(), rows[maif_mv_row].cpu.p999);
+  if constexpr (QuantizedMaifModel<Mv>) {
+    const Row& f = rows[maif_mv_row];
+    const Row& q = rows[maif_q16_row];
+    std::printf("fixed point (issue 13, thread CPU): the int16 MAIF step is %.2fx faster than float's fast path at p50 "
+                "(target >= 1.5x), %.2fx at p99.9.\n", f.cpu.p50 / q.cpu.p50, f.cpu.p999 / q.cpu.p999);
+  }
+  std::uint64_t all_faults = 0;
+  for (const Row& r : rows) all_faults += r.faults;
+  std::printf("faulted timed MAIF steps: %llu", static_cast<unsigned long long>(all_faults));
+  for (const Row& r : rows)
+    if (r.faults > 0) std::printf(" (%s %s %s: %llu)", r.name.c_str(), r.model.c_str(), r.path.c_str(),
+                                  static_cast<unsigned long long>(r.faults));
+  std::printf("\n");
   std::printf("checksum %.6g\n", checksum);
 
   nlohmann::ordered_json j;
@@ -507,6 +573,7 @@ int main(int argc, char** argv) {
     e["p99_9_us"] = r.stats.p999;
     e["max_us"] = r.stats.max;
     e["mean_us"] = r.stats.mean;
+    e["faulted_steps"] = r.faults;
     if (r.has_cpu)
       e["thread_cpu"] = {{"p50_us", r.cpu.p50}, {"p99_us", r.cpu.p99}, {"p99_9_us", r.cpu.p999}, {"max_us", r.cpu.max}};
     if (r.gflops_p50 > 0) {

@@ -9,31 +9,11 @@
 #include <cstdio>
 
 #include "golden_fixed.hpp"
+#include "step_report.hpp"
 #include "systick.hpp"
 
 namespace {
-
 std::uint32_t durations[4096];
-
-void report(const char* name, std::size_t count, std::uint32_t calibration_ticks) {
-  if (count == 0 || calibration_ticks == 0) return;
-  for (std::size_t i = 1; i < count; ++i) {  // insertion sort, no library call
-    const std::uint32_t v = durations[i];
-    std::size_t j = i;
-    for (; j > 0 && durations[j - 1] > v; --j) durations[j] = durations[j - 1];
-    durations[j] = v;
-  }
-  std::uint64_t sum = 0;
-  for (std::size_t i = 0; i < count; ++i) sum += durations[i];
-  auto instructions = [&](std::uint64_t t) {
-    return static_cast<unsigned long>(t * maif::mps2::calibration_instructions / calibration_ticks);
-  };
-  const std::size_t p99 = (count * 99 + 99) / 100 - 1;
-  std::printf("m3-icount: %-8s %5u steps: instructions per step worst %7lu  p99 %7lu  mean %7lu\n", name,
-              static_cast<unsigned>(count), instructions(durations[count - 1]), instructions(durations[p99]),
-              instructions(sum / count));
-}
-
 }  // namespace
 
 int main() {
@@ -55,7 +35,7 @@ int main() {
     const maif::golden::CheckResult r = maif::golden::check_fixed_file(file.path, &timer);
     std::printf("m3-golden: %s %s\n", r.ok ? "pass" : "FAIL", r.message);
     failed += r.ok ? 0 : 1;
-    if (r.ok) report(file.name, timer.count, calibration);
+    if (r.ok) maif::mps2::report_steps("m3-icount", file.name, durations, timer.count, calibration);
   }
   std::printf("m3-golden: %s (%d of %d files failed)\n", failed ? "FAILED" : "ALL PASSED", failed,
               static_cast<int>(sizeof files / sizeof files[0]));

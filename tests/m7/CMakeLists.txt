@@ -11,6 +11,13 @@ target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/mp
 target_link_options(maif_m7_golden PRIVATE --specs=rdimon.specs -nostartfiles
                     -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_golden.map)
 set_target_properties(maif_m7_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)
+# The fixed-point MAIF's integer-only run (tests/m3/maif_q16_run.hpp), when this tree generated the
+# quantised fixture (it does whenever the host maif-codegen is given).
+if(TARGET maif_model_fixture32_q16)
+  target_link_libraries(maif_m7_golden PRIVATE maif_model_fixture32_q16)
+  target_compile_definitions(maif_m7_golden PRIVATE MAIF_M7_HAS_Q16)
+  target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)
+endif()
 
 find_program(MAIF_QEMU_ARM qemu-system-arm)
 if(MAIF_QEMU_ARM)

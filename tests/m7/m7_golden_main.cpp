@@ -1,6 +1,8 @@
 // The Cortex-M7 golden check: replays data/golden's PAIF, BPC and fixture32 MAIF traces through the C
-// interface built for the M7 (arm-none-eabi, fpv5-d16, hard float) and requires every output bit to
-// equal the x86-64 recording. Runs under `qemu-system-arm -M mps2-an500 -semihosting -icount shift=0`;
+// interface built for the M7 (arm-none-eabi, fpv5-d16, hard float) and the Q15.16 PAIF and BPC traces
+// through the fixed-point kernels (golden_fixed.hpp), and runs the fixed-point MAIF's integer-only run
+// (tests/m3/maif_q16_run.hpp); every output bit must equal the x86-64 recording (and, for the fixed-point
+// ones, the Cortex-M3's, tests/m3). Runs under `qemu-system-arm -M mps2-an500 -semihosting -icount shift=0`;
 // the files are read from the host through semihosting. All memory is static.
 //
 // Also reports the instructions each controller step took (worst, p99, mean over the trace), counted
@@ -17,34 +19,16 @@
 #include "maif/kernel/maif.hpp"
 #include "maif/model/fixture32.h"
 #include "maif/model/fixture32.hpp"
+#include "step_report.hpp"
 #include "systick.hpp"
+#ifdef MAIF_M7_HAS_Q16
+#include "maif_q16_run.hpp"
+#endif
 
 namespace {
 
 alignas(16) unsigned char arena[1u << 20];
 std::uint32_t durations[4096];
-
-// Instructions per SysTick tick (tests/mps2/systick.hpp).
-double calibrate() {
-  return static_cast<double>(maif::mps2::calibration_instructions) / static_cast<double>(maif::mps2::calibration_ticks());
-}
-
-void report(const char* name, std::size_t count, double per_tick) {
-  if (count == 0) return;
-  // Insertion sort: a few thousand values, no library call.
-  for (std::size_t i = 1; i < count; ++i) {
-    const std::uint32_t v = durations[i];
-    std::size_t j = i;
-    for (; j > 0 && durations[j - 1] > v; --j) durations[j] = durations[j - 1];
-    durations[j] = v;
-  }
-  double sum = 0;
-  for (std::size_t i = 0; i < count; ++i) sum += durations[i];
-  const std::size_t p99 = (count * 99 + 99) / 100 - 1;
-  std::printf("m7-icount: %-16s %5u steps: instructions per step worst %8.0f  p99 %8.0f  mean %8.0f\n", name,
-              static_cast<unsigned>(count), durations[count - 1] * per_tick, durations[p99] * per_tick,
-              sum / static_cast<double>(count) * per_tick);
-}
 
 namespace k = maif::kernel;
 using Fixture = maif::model::fixture32;
@@ -52,10 +36,13 @@ using FixtureMaif = k::Maif<float, Fixture, k::DecoderPath::fast>;  // the C int
 FixtureMaif::State maif_state;
 FixtureMaif::Workspace maif_workspace;
 float camera_image[Fixture::image_size], goal_image[Fixture::image_size];
+#ifdef MAIF_M7_HAS_Q16
+maif::m3::MaifQ16Run q16_run;
+#endif
 
 // `steps` control periods of the fixture32 MAIF at visual_period `period`, `slices` slices, with or
 // without the images (deterministic patterns in [0, 1]); instructions per period into `durations`.
-void measure_maif(const char* name, int period, int slices, bool images, std::size_t steps, double per_tick) {
+void measure_maif(const char* name, int period, int slices, bool images, std::size_t steps, std::uint32_t calibration) {
   k::MaifParameters<float, Fixture> p = k::tuned_parameters<float, Fixture>(k::MaifTuning<float>{}, 0.001f);
   p.visual_period = period;
   p.visual_slices = slices;
@@ -87,15 +74,16 @@ void measure_maif(const char* name, int period, int slices, bool images, std::si
   }
   std::printf("m7-icount: %s: visual_period %d, visual_slices %d, %u image updates, %u faults\n", name, period, slices,
               static_cast<unsigned>(updates), static_cast<unsigned>(faults));
-  report(name, steps, per_tick);
+  maif::mps2::report_steps("m7-icount", name, durations, steps, calibration);
 }
 
 }  // namespace
 
 int main() {
   maif::mps2::start_systick();
-  const double per_tick = calibrate();
-  std::printf("m7-icount: %.3f instructions per SysTick tick (calibrated)\n", per_tick);
+  const std::uint32_t calibration = maif::mps2::calibration_ticks();
+  std::printf("m7-icount: %u SysTick ticks for %u instructions (calibration)\n", static_cast<unsigned>(calibration),
+              static_cast<unsigned>(maif::mps2::calibration_instructions));
 
   const maif_model* models[] = {&maif_model_fixture32};
   std::printf("m7-icount: controller blocks (RAM): PAIF %u B, BPC %u B, MAIF fixture32 %u B\n",
@@ -107,7 +95,9 @@ int main() {
   };
   const File files[] = {{MAIF_GOLDEN_DIR "/paif.golden", "PAIF"},
                         {MAIF_GOLDEN_DIR "/bpc.golden", "BPC"},
-                        {MAIF_GOLDEN_DIR "/maif_fixture32.golden", "MAIF fixture32"}};
+                        {MAIF_GOLDEN_DIR "/maif_fixture32.golden", "MAIF fixture32"},
+                        {MAIF_GOLDEN_DIR "/paif_q16.golden", "PAIF-Q16"},
+                        {MAIF_GOLDEN_DIR "/bpc_q16.golden", "BPC-Q16"}};
   int failed = 0;
   for (const File& file : files) {
     maif::golden::StepTimer timer{maif::mps2::now, durations, sizeof durations / sizeof durations[0], 0};
@@ -115,14 +105,27 @@ int main() {
         maif::golden::check_file(file.path, models, 1, arena, sizeof arena, 0.0f, &timer);
     std::printf("m7-golden: %s %s\n", r.ok ? "pass" : "FAIL", r.message);
     failed += r.ok ? 0 : 1;
-    if (r.ok) report(file.name, timer.count, per_tick);
+    if (r.ok) maif::mps2::report_steps("m7-icount", file.name, durations, timer.count, calibration);
   }
   constexpr std::size_t steps = 1000;  // ten camera frames
-  measure_maif("MAIF joint-only", 100, 1, false, steps, per_tick);
-  measure_maif("MAIF unsliced", 100, 1, true, steps, per_tick);
-  measure_maif("MAIF sliced 50", 100, 50, true, steps, per_tick);
-  measure_maif("MAIF sliced 100", 100, 100, true, steps, per_tick);
-  std::printf("m7-golden: %s (%d of %d files failed)\n", failed ? "FAILED" : "ALL PASSED", failed,
-              static_cast<int>(sizeof files / sizeof files[0]));
+  measure_maif("MAIF joint-only", 100, 1, false, steps, calibration);
+  measure_maif("MAIF unsliced", 100, 1, true, steps, calibration);
+  measure_maif("MAIF sliced 50", 100, 50, true, steps, calibration);
+  measure_maif("MAIF sliced 100", 100, 100, true, steps, calibration);
+#ifdef MAIF_M7_HAS_Q16
+  // The fixed-point MAIF (fixture32_q16): the integer-only run of tests/m3/maif_q16_run.hpp, whose
+  // hash the x86-64 test and the Cortex-M3 image check too.
+  const std::uint64_t h = maif::m3::run_maif_q16(q16_run, [] {}, [] {});
+  const bool q16_ok = h == maif::m3::kMaifQ16Hash;
+  std::printf("m7-golden: %s MAIF-Q16 fixture32, %d steps: hash %08lx%08lx %s the x86-64 and Cortex-M3 runs'\n",
+              q16_ok ? "pass" : "FAIL", maif::m3::kMaifQ16Steps, static_cast<unsigned long>(h >> 32),
+              static_cast<unsigned long>(h & 0xffffffffu), q16_ok ? "equals" : "DIFFERS from");
+  failed += q16_ok ? 0 : 1;
+  constexpr int q16_checks = 1;
+#else
+  constexpr int q16_checks = 0;
+#endif
+  std::printf("m7-golden: %s (%d of %d checks failed)\n", failed ? "FAILED" : "ALL PASSED", failed,
+              static_cast<int>(sizeof files / sizeof files[0]) + q16_checks);
   return failed ? 1 : 0;
 }

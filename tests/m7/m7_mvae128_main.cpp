@@ -11,6 +11,7 @@
 
 #include "maif/kernel/maif.hpp"
 #include "maif/model/mvae128.hpp"
+#include "step_report.hpp"
 #include "systick.hpp"
 
 namespace {
@@ -23,22 +24,7 @@ Kernel::Workspace workspace;
 float camera_image[Model::image_size], goal_image[Model::image_size];
 std::uint32_t durations[1024];
 
-void report(const char* name, std::size_t count, double per_tick) {
-  for (std::size_t i = 1; i < count; ++i) {  // insertion sort, no library call
-    const std::uint32_t v = durations[i];
-    std::size_t j = i;
-    for (; j > 0 && durations[j - 1] > v; --j) durations[j] = durations[j - 1];
-    durations[j] = v;
-  }
-  double sum = 0;
-  for (std::size_t i = 0; i < count; ++i) sum += durations[i];
-  const std::size_t p99 = (count * 99 + 99) / 100 - 1;
-  std::printf("m7-mvae128: %-16s %4u periods: instructions per period worst %9.0f  p99 %9.0f  mean %9.0f\n", name,
-              static_cast<unsigned>(count), durations[count - 1] * per_tick, durations[p99] * per_tick,
-              sum / static_cast<double>(count) * per_tick);
-}
-
-void measure(const char* name, int period, int slices, bool images, std::size_t periods, double per_tick) {
+void measure(const char* name, int period, int slices, bool images, std::size_t periods, std::uint32_t calibration) {
   k::MaifParameters<float, Model> p = k::tuned_parameters<float, Model>(k::MaifTuning<float>{}, 0.001f);
   p.visual_period = period;
   p.visual_slices = slices;
@@ -68,28 +54,28 @@ void measure(const char* name, int period, int slices, bool images, std::size_t 
   }
   std::printf("m7-mvae128: %s: visual_period %d, visual_slices %d, %u image updates, %u faults\n", name, period,
               slices, updates, faults);
-  report(name, periods, per_tick);
+  maif::mps2::report_steps("m7-mvae128", name, durations, periods, calibration);  // one step = one period
 }
 
 }  // namespace
 
 int main() {
   maif::mps2::start_systick();
-  const double per_tick = static_cast<double>(maif::mps2::calibration_instructions) /
-                          static_cast<double>(maif::mps2::calibration_ticks());
-  std::printf("m7-mvae128: %.3f instructions per SysTick tick (calibrated); controller + state + workspace %u B\n",
-              per_tick, static_cast<unsigned>(sizeof(Kernel) + sizeof state + sizeof workspace));
+  const std::uint32_t calibration = maif::mps2::calibration_ticks();
+  std::printf("m7-mvae128: %u SysTick ticks for %u instructions (calibration); controller + state + workspace %u B\n",
+              static_cast<unsigned>(calibration), static_cast<unsigned>(maif::mps2::calibration_instructions),
+              static_cast<unsigned>(sizeof(Kernel) + sizeof state + sizeof workspace));
   for (std::size_t i = 0; i < Model::image_size; ++i) {
     camera_image[i] = static_cast<float>(i % 29) / 28.0f;
     goal_image[i] = static_cast<float>(i % 17) / 16.0f;
   }
   constexpr std::size_t periods = 300;  // three camera frames
-  measure("joint-only", 100, 1, false, periods, per_tick);
-  measure("unsliced", 100, 1, true, periods, per_tick);
-  measure("sliced 50", 100, 50, true, periods, per_tick);
-  measure("sliced 100", 100, 100, true, periods, per_tick);
+  measure("joint-only", 100, 1, false, periods, calibration);
+  measure("unsliced", 100, 1, true, periods, calibration);
+  measure("sliced 50", 100, 50, true, periods, calibration);
+  measure("sliced 100", 100, 100, true, periods, calibration);
   // The slicing that fits the joint pathway's leftover (480k - ~402k per period): one frame per second.
-  measure("sliced 1000", 1000, 1000, true, 1000, per_tick);
+  measure("sliced 1000", 1000, 1000, true, 1000, calibration);
   std::printf("m7-mvae128: DONE\n");
   return 0;
 }

@@ -40,10 +40,16 @@ maif_add_doctest(NAME torque_contract_property_tests SOURCES test_torque_contrac
 # The integer decoders (maif-codegen --quantize) against their float weights, on fixture32 as int16 and int8.
 maif_add_doctest(NAME maif_quantized_decoder_tests SOURCES test_quantized_decoder.cpp
   LIBS maif_model_fixture32_q16 maif_model_fixture32_q8)
+# The same with the real-time flags: on a host with AVX-512 the fast path's transposed convolutions run
+# quantized_avx512.hpp's inner loops, which must give the reference's bits too (the default-flag build
+# above checks the generic fast loops).
+maif_add_doctest(NAME maif_quantized_decoder_native_tests SOURCES test_quantized_decoder.cpp
+  LIBS maif_kernel_fast maif_model_fixture32_q16 maif_model_fixture32_q8)
 maif_add_doctest(NAME maif_fixed_tests SOURCES test_maif_fixed.cpp LIBS maif_model_fixture32_q16)
 target_include_directories(maif_fixed_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)
 if(TARGET maif_model_mvae128)
-  maif_add_doctest(NAME maif_quantized_mvae128_tests SOURCES test_quantized_mvae128.cpp LIBS maif_model_mvae128)
+  maif_add_doctest(NAME maif_quantized_mvae128_tests SOURCES test_quantized_mvae128.cpp
+    LIBS maif_kernel_fast maif_model_mvae128)
 endif()
 
 # MAIF's time-sliced visual pathway (maif.hpp, sliced_decoder.hpp) on fixture32. -ffp-contract=off: its

@@ -10,7 +10,8 @@
 //   - the adjoint identity <J v, w> = <v, J^T w> per layer in exact integers, J the linear part at the
 //     forward's ReLU pattern: equal up to the VJP's one rounding per input;
 //   - the whole decoder against the float kernel at the same z (printed: the end-to-end error);
-//   - a sum that overflows gives the marker and a false return.
+//   - a sum that overflows gives the marker and a false return;
+//   - the fast path (quantized_layers_fast.hpp) gives the reference path's bits (quantized_fast_checks.hpp).
 #include <doctest/doctest.h>
 
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "maif/model/fixture32_q16.hpp"
 #include "maif/model/fixture32_q8.hpp"
 #include "quantized_decoder_checks.hpp"
+#include "quantized_fast_checks.hpp"
 
 using namespace maif::kernel;
 using namespace maif::test::quantized;
@@ -70,4 +72,17 @@ TEST_CASE("an overflowing sum gives the marker and a false return; a marker inpu
   bool any_marker = false;
   for (auto v : y) any_marker = any_marker || v == quantized_detail::marker;
   CHECK(any_marker);
+}
+
+TEST_CASE("the integer fast path gives the reference path's bits: every layer, both decoders, int16 and int8") {
+  using M16 = maif::model::fixture32_q16;
+  using M8 = maif::model::fixture32_q8;
+  check_fast_layers<M16::visual_decoder>("fixture32 int16 dec_v", 51);
+  check_fast_layers<M16::proprio_decoder>("fixture32 int16 dec_q", 52);
+  check_fast_layers<M8::visual_decoder>("fixture32 int8 dec_v", 53);
+  check_fast_layers<M8::proprio_decoder>("fixture32 int8 dec_q", 54);
+  check_fast_decoder<M16::visual_decoder>(55);
+  check_fast_decoder<M16::proprio_decoder>(56);
+  check_fast_decoder<M8::visual_decoder>(57);
+  check_fast_decoder<M8::proprio_decoder>(58);
 }

@@ -237,7 +237,7 @@ class Maif<Fixed<S, F>, Model, Path> {
   static bool forward(const State& state, Decoder& ws) {
     std::array<std::int32_t, latent_size> z{};
     for (std::size_t i = 0; i < latent_size; ++i) z[i] = state.z[i].raw();
-    return quantized_decoder_forward<z_bits, activation_bits>(z.data(), ws);
+    return quantized_decoder_forward<z_bits, activation_bits, Path>(z.data(), ws);
   }
 
   T joint(const Workspace& ws, std::size_t j) const {
@@ -280,7 +280,7 @@ class Maif<Fixed<S, F>, Model, Path> {
       if (goal) e += goal->q[j] - mu[j];
       cq[j] = multiply_as<Cotangent>(q_std_p_q_[j], e).raw();
     }
-    decoded = quantized_decoder_vjp(ws.proprio, ws.dz_proprio.data()) && decoded;
+    decoded = quantized_decoder_vjp<Path>(ws.proprio, ws.dz_proprio.data()) && decoded;
 
     if (run_visual) {
       const std::int32_t* g = ws.visual.output();
@@ -309,7 +309,7 @@ class Maif<Fixed<S, F>, Model, Path> {
         out.status = safety_.hold_after_bad_input(state.safety, out.torque);
         return out;
       }
-      decoded = quantized_decoder_vjp(ws.visual, ws.dz_visual.data()) && decoded;
+      decoded = quantized_decoder_vjp<Path>(ws.visual, ws.dz_visual.data()) && decoded;
       out.visual_updated = true;
       out.image_error = sensed_sq / T(static_cast<int>(image_size));
       out.goal_image_error = goal_sq / T(static_cast<int>(image_size));

@@ -1,0 +1,181 @@
+#pragma once
+// The fast path of the integer decoder layers: the same arithmetic as quantized_layers.hpp (read its
+// header for the formats, the one rounding per output and the overflow marker), in loop orders a
+// compiler turns into SIMD. Integer sums of exact products do not depend on their order, and every
+// output is formed by the same requantize() / activate() as the reference, so the two paths agree bit
+// for bit, markers and return values included (tests/maif/test_quantized_fast.cpp checks it on every
+// quantised model we generate, with ordinary and overflowing inputs).
+//
+// What is reordered, and why:
+//   FC forward       the reference's row-dot-product loop is already contiguous: reused as is.
+//   FC VJP           the reference reads weights with a stride of `in` (a column); here the outer loop is
+//                    the output, the inner loop a contiguous weight row added into `in` 64-bit sums, and
+//                    outputs whose cotangent is 0 (ReLU's dead units) are skipped. The per-channel
+//                    alignment 2^(S - s_o) is applied to each product as a shift, which is exact.
+//   conv_t forward   per output row, one 64-bit sum per output pixel, kept per output phase (ox mod s),
+//                    so that each (input channel, tap) adds one contiguous input row times one weight:
+//                    output ox = s ix - p + kx is phase (kx - p) mod s, slot ix + (kx - p - phase) / s.
+//   conv_t VJP       per input row and output channel, the taps' contributions are summed (a stride-s
+//                    read of the cotangent row), then aligned by the channel's shift and added.
+// On x86-64 with AVX-512 the transposed convolutions' inner loops are quantized_avx512.hpp's (sums in
+// registers, vpmuldq); elsewhere (and with MAIF_KERNEL_PORTABLE) the loops below, which compilers
+// vectorise less well. No AVX-512 VNNI (vpdpwssd / vpdpbusd): those multiply 16- or 8-bit pairs, and
+// the activations here are 32-bit words (Q15.16 image and joints, Q7.24 latent). Scratch lives on the stack (a few output rows of 64-bit sums:
+// 1 KB for a 128-pixel row, 8 B per input of the widest FC layer). No heap, no floating point.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "maif/kernel/quantized_layers.hpp"
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+#define MAIF_QUANTIZED_AVX512 1
+#include "maif/kernel/quantized_avx512.hpp"
+#endif
+
+namespace maif::kernel {
+
+namespace quantized_detail {
+
+constexpr int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+constexpr int positive_mod(int a, int b) { return ((a % b) + b) % b; }
+
+// The layers quantized_avx512.hpp has inner loops for: 4x4, stride 2, padding 1, output twice the
+// input, rows a multiple of 8 and at most 64 wide (its sums of a row stay in registers).
+template <class L>
+constexpr bool avx512_conv_t() {
+#ifdef MAIF_QUANTIZED_AVX512
+  constexpr auto d = L::desc;
+  return d.kind == LayerKind::conv_transpose2d && d.kernel == 4 && d.stride == 2 && d.padding == 1 &&
+         d.out.w == 2 * d.in.w && d.out.h == 2 * d.in.h && d.in.w % 8 == 0 && d.in.w <= 64;
+#else
+  return false;
+#endif
+}
+
+}  // namespace quantized_detail
+
+// Same contract as quantized_layer_forward.
+template <QuantizedDecoderLayer L, int FI, int FO>
+bool quantized_layer_forward_fast(const std::int32_t* x, std::int32_t* y) {
+  using namespace quantized_detail;
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    return quantized_layer_forward<L, FI, FO>(x, y);
+  } else {
+    constexpr auto A = L::desc.activation;
+    constexpr int ci_n = L::desc.in.c, ih = L::desc.in.h, iw = L::desc.in.w;
+    constexpr int co_n = L::desc.out.c, oh = L::desc.out.h, ow = L::desc.out.w;
+    constexpr int k = L::desc.kernel, s = L::desc.stride, p = L::desc.padding;
+    constexpr int slots = (ow + s - 1) / s;  // output pixels of one phase in a row, at most
+    bool ok = true;
+    std::array<std::array<Wide, slots>, s> acc;
+    for (int co = 0; co < co_n; ++co) {
+      const Wide bias = aligned_bias<L, FI>(static_cast<std::size_t>(co));
+      const int shift = L::weight_shift[co] + FI - FO;
+      for (int oy = 0; oy < oh; ++oy) {
+#ifdef MAIF_QUANTIZED_AVX512
+        if constexpr (avx512_conv_t<L>()) {
+          const auto weight = [co](int ci, int ky, int kx) {
+            return static_cast<long long>(L::qweight[conv_t_weight_index(L::desc, ci, co, ky, kx)]);
+          };
+          quantized_avx512::conv_t_forward_row<ci_n, ih, iw>(x, bias, oy, weight, acc[0].data(), acc[1].data());
+        } else
+#endif
+        {
+        for (auto& phase : acc) phase.fill(bias);
+        for (int ky = (oy + p) % s; ky < k && oy + p - ky >= 0; ky += s) {
+          const int iy = (oy + p - ky) / s;
+          if (iy >= ih) continue;
+          for (int ci = 0; ci < ci_n; ++ci) {
+            const std::int32_t* row = x + (static_cast<std::size_t>(ci) * ih + iy) * iw;
+            for (int kx = 0; kx < k; ++kx) {
+              const int phase = positive_mod(kx - p, s);
+              const int shift_slots = (kx - p - phase) / s;          // slot = ix + shift_slots
+              const int count = (ow - phase + s - 1) / s;            // slots of this phase in the row
+              const int lo = shift_slots > 0 ? shift_slots : 0;
+              const int hi = iw + shift_slots < count ? iw + shift_slots : count;
+              const Wide w = L::qweight[conv_t_weight_index(L::desc, ci, co, ky, kx)];
+              Wide* a = acc[static_cast<std::size_t>(phase)].data();
+              for (int j = lo; j < hi; ++j) a[j] += w * Wide(row[j - shift_slots]);
+            }
+          }
+        }
+        }
+        std::int32_t* out = y + (static_cast<std::size_t>(co) * oh + oy) * ow;
+        for (int phase = 0; phase < s; ++phase) {
+          const Wide* a = acc[static_cast<std::size_t>(phase)].data();
+          for (int j = 0, ox = phase; ox < ow; ++j, ox += s) out[ox] = activate<A>(requantize(a[j], shift, ok));
+        }
+      }
+    }
+    return ok;
+  }
+}
+
+// Same contract as quantized_layer_vjp.
+template <QuantizedDecoderLayer L>
+bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
+  using namespace quantized_detail;
+  using S = Scales<L>;
+  constexpr auto A = L::desc.activation;
+  constexpr int total = S::max_shift;
+  bool ok = true;
+  for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    std::array<Wide, in> acc{};
+    for (std::size_t o = 0; o < out; ++o) {
+      const Wide d = dy[o];
+      if (d == 0) continue;
+      const int align = total - L::weight_shift[o];
+      const auto* w = &L::qweight[o * in];
+      for (std::size_t i = 0; i < in; ++i) acc[i] += (Wide(w[i]) * d) << align;
+    }
+    for (std::size_t i = 0; i < in; ++i) dx[i] = requantize(acc[i], total, ok);
+  } else {
+    constexpr int ci_n = L::desc.in.c, ih = L::desc.in.h, iw = L::desc.in.w;
+    constexpr int co_n = L::desc.out.c, oh = L::desc.out.h, ow = L::desc.out.w;
+    constexpr int k = L::desc.kernel, s = L::desc.stride, p = L::desc.padding;
+    std::array<Wide, iw> acc, part;
+    for (int ci = 0; ci < ci_n; ++ci)
+      for (int iy = 0; iy < ih; ++iy) {
+#ifdef MAIF_QUANTIZED_AVX512
+        if constexpr (avx512_conv_t<L>()) {
+          const auto weight = [](int i, int o, int ky, int kx) {
+            return static_cast<long long>(L::qweight[conv_t_weight_index(L::desc, i, o, ky, kx)]);
+          };
+          const auto align = [](int o) { return total - L::weight_shift[o]; };
+          quantized_avx512::conv_t_vjp_row<co_n, oh, ow, iw>(dy, ci, iy, weight, align, acc.data());
+          (void)part;
+        } else
+#endif
+        {
+        acc.fill(0);
+        for (int co = 0; co < co_n; ++co) {
+          part.fill(0);
+          for (int ky = 0; ky < k; ++ky) {
+            const int oy = iy * s - p + ky;
+            if (oy < 0 || oy >= oh) continue;
+            const std::int32_t* row = dy + (static_cast<std::size_t>(co) * oh + oy) * ow;
+            for (int kx = 0; kx < k; ++kx) {
+              // ox = ix s - p + kx within [0, ow).
+              const int first = floor_div(p - kx + s - 1, s);
+              const int lo = first > 0 ? first : 0;
+              const int last = floor_div(ow - 1 + p - kx, s);
+              const int hi = last + 1 < iw ? last + 1 : iw;
+              const Wide w = L::qweight[conv_t_weight_index(L::desc, ci, co, ky, kx)];
+              for (int ix = lo; ix < hi; ++ix) part[static_cast<std::size_t>(ix)] += w * Wide(row[ix * s + kx - p]);
+            }
+          }
+          const int align = total - L::weight_shift[co];
+          for (int ix = 0; ix < iw; ++ix) acc[static_cast<std::size_t>(ix)] += part[static_cast<std::size_t>(ix)] << align;
+        }
+        }
+        std::int32_t* out = dx + (static_cast<std::size_t>(ci) * ih + iy) * iw;
+        for (int ix = 0; ix < iw; ++ix) out[ix] = requantize(acc[static_cast<std::size_t>(ix)], total, ok);
+      }
+  }
+  return ok;
+}
+
+}  // namespace maif::kernel
