@@ -116,6 +116,10 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     std::fclose(f);  // the fixed-point traces replay through the C++ kernels (golden_fixed.hpp)
     return check_fixed_file(path, timer);
   }
+  if (kind == static_cast<std::uint32_t>(Controller::maif_q16)) {
+    say(r, path, "a fixed-point MAIF trace: its replay is check_maif_q16_file (golden_maif_fixed.hpp)");
+    return finish();
+  }
   if (kind < 1 || kind > 3) {
     say(r, path, "unknown controller %lu", static_cast<unsigned long>(kind));
     return finish();

@@ -62,4 +62,15 @@ const char* read_trailer(WordReader& in, std::FILE* f) {
   return nullptr;
 }
 
+std::uint32_t peek_controller(const char* path) {
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) return 0;
+  WordReader in(f);
+  std::uint32_t w[4] = {};
+  bool ok = true;
+  for (std::uint32_t& x : w) ok = ok && in.read(x);
+  std::fclose(f);
+  return ok && w[0] == magic_0 && w[1] == magic_1 ? w[3] : 0;
+}
+
 }  // namespace maif::golden

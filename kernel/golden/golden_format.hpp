@@ -6,7 +6,8 @@
 // the inputs must give the same output bits. The file is a sequence of 32-bit little-endian words
 // (floats as their IEEE binary32 bits), so it reads the same on every target:
 //
-//   header   "MAIFGOLD" (2 words) | version (= 1) | controller (1 PAIF, 2 BPC, 3 MAIF)
+//   header   "MAIFGOLD" (2 words) | version (= 1) | controller (1 PAIF, 2 BPC, 3 MAIF; 4-6 their Q15.16
+//            forms, golden_fixed.hpp and golden_maif_fixed.hpp, whose layouts differ where they say)
 //            | model SHA-256 as 64 ASCII hex digits (16 words; all zero for PAIF and BPC)
 //            | steps | image_size (MAIF: H*W, else 0) | warm_up iterations (MAIF, else 0)
 //            | P = parameter word count | P words: the controller's maif_X_params, field by field in
@@ -40,8 +41,9 @@ inline constexpr std::uint32_t trailer_magic = 0x444e4547u;  // "GEND"
 inline constexpr std::size_t hash_words = 16;
 inline constexpr std::uint32_t max_warm_up = 10000;  // MAIF start-up iterations a file may ask for
 
-// 4 and 5: the Q15.16 kernels, every real as its raw Q-format integer (golden_fixed.hpp).
-enum class Controller : std::uint32_t { paif = 1, bpc = 2, maif = 3, paif_q16 = 4, bpc_q16 = 5 };
+// 4, 5 and 6: the Q15.16 kernels, every real as its raw Q-format integer (golden_fixed.hpp; the MAIF's,
+// over the fixture32_q16 model, golden_maif_fixed.hpp).
+enum class Controller : std::uint32_t { paif = 1, bpc = 2, maif = 3, paif_q16 = 4, bpc_q16 = 5, maif_q16 = 6 };
 
 inline constexpr std::uint32_t flag_image = 1u, flag_new_frame = 2u, flag_goal_image = 4u, flag_new_goal_image = 8u;
 inline constexpr std::uint32_t known_flags = 15u;
@@ -81,6 +83,10 @@ class WordReader {
   std::size_t words_ = 0;
   bool failed_ = false;
 };
+
+// The controller word of the golden file at `path`, or 0 if it cannot be opened or does not start with
+// the magic: readers pick the replay by it (MAIF-Q16 traces have their own, golden_maif_fixed.hpp).
+std::uint32_t peek_controller(const char* path);
 
 // After the last step: the "GEND" word, the CRC-32 of every byte before the CRC word, and nothing
 // after it. nullptr when so, else a one-line reason.

@@ -1,9 +1,12 @@
 #pragma once
-// What the golden recorders (golden_record.cpp, golden_fixed_record.cpp) share: the seeded random
-// stream and the stand-in plant their controllers close the loop around. Host only.
+// What the golden recorders (golden_record.cpp, golden_fixed_record.cpp, golden_maif_fixed_record.cpp)
+// share: the seeded random stream, the stand-in plant their controllers close the loop around, and the
+// synthetic camera frames of the MAIF traces. Host only.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "splitmix64.hpp"
 
@@ -25,5 +28,18 @@ struct Joints {
       }
   }
 };
+
+// A synthetic frame in [0, 1]: a bright blob whose place follows joints 1 and 2, on a dim background,
+// with seeded pixel noise.
+inline void render_blob(const std::array<double, 7>& q, std::uint32_t h, std::uint32_t w, Rng& rng,
+                        std::vector<float>& image) {
+  const double cx = 0.5 + 0.3 * std::sin(q[0]), cy = 0.5 + 0.3 * std::sin(q[1] + 0.3), r = 0.12;
+  for (std::uint32_t y = 0; y < h; ++y)
+    for (std::uint32_t x = 0; x < w; ++x) {
+      const double dx = (x + 0.5) / w - cx, dy = (y + 0.5) / h - cy;
+      double v = 0.1 + 0.8 * std::exp(-(dx * dx + dy * dy) / (2 * r * r)) + rng.symmetric(0.01);
+      image[std::size_t(y) * w + x] = static_cast<float>(v < 0 ? 0 : v > 1 ? 1 : v);
+    }
+}
 
 }  // namespace maif::golden

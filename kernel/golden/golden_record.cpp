@@ -11,18 +11,6 @@
 #include "golden_plant.hpp"
 
 namespace maif::golden {
-namespace {
-
-void render(const std::array<double, 7>& q, std::uint32_t h, std::uint32_t w, Rng& rng, std::vector<float>& image) {
-  const double cx = 0.5 + 0.3 * std::sin(q[0]), cy = 0.5 + 0.3 * std::sin(q[1] + 0.3), r = 0.12;
-  for (std::uint32_t y = 0; y < h; ++y)
-    for (std::uint32_t x = 0; x < w; ++x) {
-      const double dx = (x + 0.5) / w - cx, dy = (y + 0.5) / h - cy;
-      double v = 0.1 + 0.8 * std::exp(-(dx * dx + dy * dy) / (2 * r * r)) + rng.symmetric(0.01);
-      image[std::size_t(y) * w + x] = static_cast<float>(v < 0 ? 0 : v > 1 ? 1 : v);
-    }
-}
-
 void write_hash(WordWriter& out, const char* hex) {
   for (std::size_t i = 0; i < hash_words; ++i) {
     std::uint32_t wd = 0;
@@ -33,8 +21,6 @@ void write_hash(WordWriter& out, const char* hex) {
     out.write(wd);
   }
 }
-
-}  // namespace
 
 bool standard_options(const std::string& name, RecordOptions& o) {
   struct Standard {
@@ -51,6 +37,7 @@ bool standard_options(const std::string& name, RecordOptions& o) {
       {"bpc_q16", Controller::bpc_q16, 1500, 20, 20, 105},
       {"maif_fixture32", Controller::maif, 400, 20, 20, 103},
       {"maif_mvae128", Controller::maif, 100, 50, 10, 104},
+      {"maif_q16", Controller::maif_q16, 400, 20, 20, 106},
   };
   for (const Standard& s : standards) {
     if (name != s.name) continue;
@@ -153,7 +140,7 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
   } else {
     e = maif_maif_init(o.model, aligned(maif_maif_size(o.model), maif_maif_align(o.model)), maif_maif_size(o.model),
                        &maif_params, &limits, &maif);
-    render(plant.q, info.image_height, info.image_width, rng, frame);
+    render_blob(plant.q, info.image_height, info.image_width, rng, frame);
     out.write(1);
     out.write_floats(frame.data(), image_size);
     if (e == MAIF_OK) e = maif_maif_reset(maif, &initial, frame.data(), o.warm_up);
@@ -181,7 +168,7 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
       flags |= flag_image | flag_goal_image;
       if (k % o.frame_period == 0) {
         flags |= flag_new_frame;
-        render(plant.q, info.image_height, info.image_width, rng, frame);
+        render_blob(plant.q, info.image_height, info.image_width, rng, frame);
         bad_frame = k == o.frame_period * 3;
         if (bad_frame) frame[image_size / 2] = nan;
       }
@@ -189,7 +176,7 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
         flags |= flag_new_goal_image;
         std::array<double, 7> goal_q{};
         for (std::size_t i = 0; i < 7; ++i) goal_q[i] = goal[i];
-        render(goal_q, info.image_height, info.image_width, rng, goal_image);
+        render_blob(goal_q, info.image_height, info.image_width, rng, goal_image);
       }
     }
     out.write_floats(s.q, 7);

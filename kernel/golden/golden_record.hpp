@@ -29,12 +29,17 @@ struct RecordOptions {
   const maif_maif_params* maif_params = nullptr;
 };
 
-// The options data/golden/ was recorded with, by file stem: paif, bpc, maif_fixture32, maif_mvae128.
+// The options data/golden/ was recorded with, by file stem: paif, bpc, paif_q16, bpc_q16, maif_fixture32,
+// maif_mvae128, maif_q16.
 bool standard_options(const std::string& name, RecordOptions& out);
 
 // Writes `path` atomically (a temporary name, renamed when complete). Empty string on success, else
 // a one-line reason.
 std::string record_file(const std::string& path, const RecordOptions& options);
+
+// The model hash field: 64 ASCII hex digits as 16 words (4 characters each, the first in the low
+// byte); nullptr writes zeros (PAIF, BPC).
+void write_hash(WordWriter& out, const char* hex);
 
 // The end of every recorder (float and fixed-point): the trailer and CRC after the steps, then close
 // and rename `tmp` to `path`; on any failure `tmp` is removed. Empty string on success, else a reason.

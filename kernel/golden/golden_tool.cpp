@@ -8,14 +8,17 @@
 
 #include "golden_check.hpp"
 #include "golden_fixed_record.hpp"
+#include "golden_maif_fixed.hpp"
+#include "golden_maif_fixed_record.hpp"
 #include "golden_record.hpp"
 
 namespace maif::golden {
 
 namespace {
+
 int usage(const char* program) {
   std::fprintf(stderr,
-               "usage: %s record paif|bpc|paif_q16|bpc_q16|maif_fixture32|maif_mvae128 --out FILE [--steps N]\n"
+               "usage: %s record paif|bpc|paif_q16|bpc_q16|maif_q16|maif_fixture32|maif_mvae128 --out FILE [--steps N]\n"
                "       %s check FILE...\n",
                program, program);
   return 2;
@@ -31,7 +34,9 @@ int golden_main(int argc, const char* const* argv, const maif_model* const* mode
     std::vector<unsigned char> arena(64u << 20);
     int status = 0;
     for (int i = 2; i < argc; ++i) {
-      const CheckResult r = check_file(argv[i], models, model_count, arena.data(), arena.size());
+      const CheckResult r = peek_controller(argv[i]) == static_cast<std::uint32_t>(Controller::maif_q16)
+                                ? check_maif_q16_file(argv[i])
+                                : check_file(argv[i], models, model_count, arena.data(), arena.size());
       std::fprintf(r.ok ? stdout : stderr, "%s: %s %s\n", program, r.ok ? "pass" : "FAIL", r.message);
       if (!r.ok) status = 1;
     }
@@ -70,7 +75,9 @@ int golden_main(int argc, const char* const* argv, const maif_model* const* mode
       }
     }
     const bool fixed = o.controller == Controller::paif_q16 || o.controller == Controller::bpc_q16;
-    const std::string error = fixed ? record_fixed_file(argv[4], o) : record_file(argv[4], o);
+    const std::string error = o.controller == Controller::maif_q16 ? record_maif_q16_file(argv[4], o)
+                              : fixed                              ? record_fixed_file(argv[4], o)
+                                                                   : record_file(argv[4], o);
     if (!error.empty()) {
       std::fprintf(stderr, "%s: error: %s\n", program, error.c_str());
       return 1;

@@ -9,12 +9,14 @@ add_dependencies(golden_tests maif-golden)
 
 set(golden ${PROJECT_SOURCE_DIR}/data/golden)
 add_test(NAME golden_check COMMAND maif-golden check ${golden}/paif.golden ${golden}/bpc.golden
-                                   ${golden}/maif_fixture32.golden ${golden}/paif_q16.golden ${golden}/bpc_q16.golden)
+                                   ${golden}/maif_fixture32.golden ${golden}/paif_q16.golden ${golden}/bpc_q16.golden
+                                   ${golden}/maif_q16.golden)
 # The golden fuzzer's seeds (tests/fuzz/golden_seeds: `maif-golden record NAME --steps 24`) must stay
 # valid traces of the current kernel, so they are checked like the committed ones; --steps is range-checked.
 set(seeds ${PROJECT_SOURCE_DIR}/tests/fuzz/golden_seeds)
 add_test(NAME golden_fuzz_seeds_check COMMAND maif-golden check ${seeds}/paif.golden ${seeds}/bpc.golden
-                                              ${seeds}/maif_fixture32.golden ${seeds}/paif_q16.golden ${seeds}/bpc_q16.golden)
+                                              ${seeds}/maif_fixture32.golden ${seeds}/paif_q16.golden ${seeds}/bpc_q16.golden
+                                              ${seeds}/maif_q16.golden)
 add_test(NAME golden_record_refuses_bad_steps
          COMMAND maif-golden record paif --out ${CMAKE_CURRENT_BINARY_DIR}/refused.golden --steps 0)
 set_tests_properties(golden_record_refuses_bad_steps PROPERTIES WILL_FAIL TRUE)
@@ -22,11 +24,13 @@ set_tests_properties(golden_record_refuses_bad_steps PROPERTIES WILL_FAIL TRUE)
 # The fixed-point traces replayed by a build at -O3 -march=native (its own copy of the replay and the
 # kernels): the same bits as the recording, which the Cortex-M3 image also replays (tests/m3).
 add_executable(maif_golden_fixed_native fixed_replay_main.cpp ${PROJECT_SOURCE_DIR}/kernel/golden/golden_format.cpp
-               ${PROJECT_SOURCE_DIR}/kernel/golden/golden_fixed_check.cpp)
+               ${PROJECT_SOURCE_DIR}/kernel/golden/golden_fixed_check.cpp
+               ${PROJECT_SOURCE_DIR}/kernel/golden/golden_maif_fixed_check.cpp)
 target_include_directories(maif_golden_fixed_native PRIVATE ${PROJECT_SOURCE_DIR}/kernel/golden)
-target_link_libraries(maif_golden_fixed_native PRIVATE maif_kernel maif_warnings)
+target_link_libraries(maif_golden_fixed_native PRIVATE maif_kernel maif_model_fixture32_q16 maif_warnings)
 target_compile_options(maif_golden_fixed_native PRIVATE -O3 -march=native)
-add_test(NAME golden_fixed_native COMMAND maif_golden_fixed_native ${golden}/paif_q16.golden ${golden}/bpc_q16.golden)
+add_test(NAME golden_fixed_native COMMAND maif_golden_fixed_native ${golden}/paif_q16.golden ${golden}/bpc_q16.golden
+                                          ${golden}/maif_q16.golden)
 if(TARGET maif_c_mvae128)
   add_test(NAME golden_check_mvae128 COMMAND maif-golden check ${golden}/maif_mvae128.golden)
 endif()

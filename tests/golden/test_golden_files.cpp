@@ -1,7 +1,7 @@
 // The golden-trace reader never passes a damaged or foreign file: truncated anywhere, another format
 // version, another model's hash, a flipped bit in an input, an output or the CRC, trailing bytes, an
 // empty or a missing file each give a one-line reason (and `maif-golden check` exits 1). Recording
-// is reproducible byte for byte.
+// is reproducible byte for byte. The same for the fixed-point MAIF's trace (golden_maif_fixed.hpp).
 #include <doctest/doctest.h>
 
 #include <cstdint>
@@ -16,6 +16,8 @@
 
 #include "scratch_dir.hpp"
 #include "golden_check.hpp"
+#include "golden_maif_fixed.hpp"
+#include "golden_maif_fixed_record.hpp"
 #include "golden_record.hpp"
 #include "maif/model/fixture32.h"
 
@@ -154,4 +156,49 @@ TEST_CASE("golden: recording is reproducible byte for byte and a recorded file c
   CHECK(read_bytes(a) == read_bytes(b));
   CHECK(check(a).ok);
   CHECK_FALSE(std::filesystem::exists(a + ".partial"));
+}
+
+TEST_CASE("golden: the fixed-point MAIF trace replays bit for bit, re-records to the same bytes, refuses damage") {
+  const std::string committed = golden_dir + "/maif_q16.golden";
+  const maif::golden::CheckResult r = maif::golden::check_maif_q16_file(committed.c_str());
+  INFO(r.message);
+  REQUIRE(r.ok);
+  CHECK(r.steps == 400);
+  CHECK(std::strstr(r.message, "189 visual steps") != nullptr);  // the image path is in the trace
+
+  // The recorder (the standard options) writes the committed bytes.
+  maif::golden::RecordOptions o;
+  REQUIRE(maif::golden::standard_options("maif_q16", o));
+  const std::string again = write_bytes("q16_again", {});
+  REQUIRE(maif::golden::record_maif_q16_file(again, o).empty());
+  const std::vector<unsigned char> good = read_bytes(committed);
+  CHECK(read_bytes(again) == good);
+
+  auto refused = [](const std::string& path, const char* reason) {
+    const maif::golden::CheckResult bad = maif::golden::check_maif_q16_file(path.c_str());
+    CHECK_FALSE(bad.ok);
+    CHECK(std::strchr(bad.message, '\n') == nullptr);
+    INFO(bad.message);
+    CHECK(std::strstr(bad.message, reason) != nullptr);
+  };
+  // The last step's recorded torque[0] (outputs: torque 7, fault, F, mu 7, mu' 7, two errors, visual).
+  std::vector<unsigned char> output_bit = good;
+  const std::size_t last_step_outputs_words = 7 + 1 + 1 + 7 + 7 + 1 + 1 + 1;
+  output_bit[good.size() - 8 - 4 * last_step_outputs_words] ^= 0x01;
+  refused(write_bytes("q16_output", output_bit), "step 399: the replayed outputs differ");
+  std::vector<unsigned char> cut(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(good.size() / 2));
+  refused(write_bytes("q16_cut", cut), "truncated");
+  std::vector<unsigned char> other_model = good;
+  other_model[4 * 4 + 7] ^= 0x01;
+  refused(write_bytes("q16_model", other_model), "another model");
+  std::vector<unsigned char> long_warm_up = good;
+  put_word(long_warm_up, 22, 0x0d000000u);
+  refused(write_bytes("q16_warm_up", long_warm_up), "warm-up iterations asked for");
+  std::vector<unsigned char> crc = good;
+  crc.back() ^= 0x80;
+  refused(write_bytes("q16_crc", crc), "CRC-32 mismatch");
+  // The float reader points to the fixed-point one instead of replaying it.
+  const maif::golden::CheckResult by_float_reader = check(committed);
+  CHECK_FALSE(by_float_reader.ok);
+  CHECK(std::strstr(by_float_reader.message, "check_maif_q16_file") != nullptr);
 }

@@ -33,6 +33,11 @@ endfunction()
 # The Q15.16 PAIF and BPC traces.
 maif_m3_image(NAME maif_m3_golden SOURCE m3_golden_main.cpp PASS "m3-golden: ALL PASSED" LIBS maif_golden_fixed)
 target_compile_definitions(maif_m3_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
+# With the quantised fixture (a host maif-codegen given): the MAIF-Q16 trace too.
+if(TARGET maif_golden_maif_q16)
+  target_link_libraries(maif_m3_golden PRIVATE maif_golden_maif_q16)
+  target_compile_definitions(maif_m3_golden PRIVATE MAIF_GOLDEN_HAS_MAIF_Q16)
+endif()
 # The fixed-point MAIF (fixture32_q16, int16 decoders): needs the quantised model, i.e. a host
 # maif-codegen (-DMAIF_CODEGEN_EXECUTABLE=...); the same run's hash as the x86-64 test, and no float.
 if(TARGET maif_model_fixture32_q16)

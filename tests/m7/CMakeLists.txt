@@ -11,10 +11,10 @@ target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/mp
 target_link_options(maif_m7_golden PRIVATE --specs=rdimon.specs -nostartfiles
                     -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_golden.map)
 set_target_properties(maif_m7_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)
-# The fixed-point MAIF's integer-only run (tests/m3/maif_q16_run.hpp), when this tree generated the
+# The fixed-point MAIF's trace (data/golden/maif_q16.golden) and integer-only run (tests/m3/maif_q16_run.hpp), when this tree generated the
 # quantised fixture (it does whenever the host maif-codegen is given).
 if(TARGET maif_model_fixture32_q16)
-  target_link_libraries(maif_m7_golden PRIVATE maif_model_fixture32_q16)
+  target_link_libraries(maif_m7_golden PRIVATE maif_model_fixture32_q16 maif_golden_maif_q16)
   target_compile_definitions(maif_m7_golden PRIVATE MAIF_M7_HAS_Q16)
   target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/m3)
 endif()

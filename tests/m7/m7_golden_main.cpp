@@ -1,7 +1,7 @@
 // The Cortex-M7 golden check: replays data/golden's PAIF, BPC and fixture32 MAIF traces through the C
 // interface built for the M7 (arm-none-eabi, fpv5-d16, hard float) and the Q15.16 PAIF and BPC traces
-// through the fixed-point kernels (golden_fixed.hpp), and runs the fixed-point MAIF's integer-only run
-// (tests/m3/maif_q16_run.hpp); every output bit must equal the x86-64 recording (and, for the fixed-point
+// through the fixed-point kernels (golden_fixed.hpp), the MAIF-Q16 trace (golden_maif_fixed.hpp), and
+// runs the fixed-point MAIF's integer-only run (tests/m3/maif_q16_run.hpp); every output bit must equal the x86-64 recording (and, for the fixed-point
 // ones, the Cortex-M3's, tests/m3). Runs under `qemu-system-arm -M mps2-an500 -semihosting -icount shift=0`;
 // the files are read from the host through semihosting. All memory is static.
 //
@@ -22,6 +22,7 @@
 #include "step_report.hpp"
 #include "systick.hpp"
 #ifdef MAIF_M7_HAS_Q16
+#include "golden_maif_fixed.hpp"
 #include "maif_q16_run.hpp"
 #endif
 
@@ -115,13 +116,20 @@ int main() {
 #ifdef MAIF_M7_HAS_Q16
   // The fixed-point MAIF (fixture32_q16): the integer-only run of tests/m3/maif_q16_run.hpp, whose
   // hash the x86-64 test and the Cortex-M3 image check too.
+  {
+    maif::golden::StepTimer timer{maif::mps2::now, durations, sizeof durations / sizeof durations[0], 0};
+    const maif::golden::CheckResult r = maif::golden::check_maif_q16_file(MAIF_GOLDEN_DIR "/maif_q16.golden", &timer);
+    std::printf("m7-golden: %s %s\n", r.ok ? "pass" : "FAIL", r.message);
+    failed += r.ok ? 0 : 1;
+    if (r.ok) maif::mps2::report_steps("m7-icount", "MAIF-Q16", durations, timer.count, calibration);
+  }
   const std::uint64_t h = maif::m3::run_maif_q16(q16_run, [] {}, [] {});
   const bool q16_ok = h == maif::m3::kMaifQ16Hash;
   std::printf("m7-golden: %s MAIF-Q16 fixture32, %d steps: hash %08lx%08lx %s the x86-64 and Cortex-M3 runs'\n",
               q16_ok ? "pass" : "FAIL", maif::m3::kMaifQ16Steps, static_cast<unsigned long>(h >> 32),
               static_cast<unsigned long>(h & 0xffffffffu), q16_ok ? "equals" : "DIFFERS from");
   failed += q16_ok ? 0 : 1;
-  constexpr int q16_checks = 1;
+  constexpr int q16_checks = 2;
 #else
   constexpr int q16_checks = 0;
 #endif

@@ -1,0 +1,200 @@
+#include <cstdio>
+
+#include "golden_maif_fixed.hpp"
+
+namespace maif::golden {
+namespace {
+
+constexpr std::size_t image_size = MaifQ16Model::image_size;
+constexpr std::size_t latent_size = MaifQ16Model::latent_size;
+
+// Static: the workspace is ~20 KB and the frames 8 KB, too much for a small core's stack.
+FixedMaif::State state;
+FixedMaif::Workspace workspace;
+Q frame[image_size], goal_image[image_size];
+
+bool read_q(WordReader& in, Q& v) {
+  std::uint32_t w = 0;
+  if (!in.read(w)) return false;
+  v = Q::from_raw(static_cast<std::int32_t>(w));
+  return true;
+}
+
+template <class QValue>
+bool read_raw(WordReader& in, QValue& v) {
+  std::uint32_t w = 0;
+  if (!in.read(w)) return false;
+  v = QValue::from_raw(static_cast<typename QValue::storage_type>(w));
+  return true;
+}
+
+bool read_qs(WordReader& in, Q* v, std::size_t n) {
+  bool ok = true;
+  for (std::size_t i = 0; i < n && ok; ++i) ok = read_q(in, v[i]);
+  return ok;
+}
+
+bool hash_matches(const std::uint32_t (&words)[hash_words]) {
+  const auto& hex = MaifQ16Model::weights_sha256;
+  if (hex.size() != 4 * hash_words) return false;
+  for (std::size_t i = 0; i < hash_words; ++i)
+    for (int b = 0; b < 4; ++b)
+      if (static_cast<unsigned char>(hex[4 * i + b]) != ((words[i] >> (8 * b)) & 0xffu)) return false;
+  return true;
+}
+
+}  // namespace
+
+CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
+  CheckResult r;
+  if (timer) timer->count = 0;
+  std::FILE* f = std::fopen(path, "rb");
+  if (!f) {
+    say(r, path, "cannot open the golden file");
+    return r;
+  }
+  WordReader in(f);
+  auto finish = [&]() -> CheckResult {
+    std::fclose(f);
+    return r;
+  };
+  auto truncated = [&]() -> CheckResult {
+    say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
+    return finish();
+  };
+  std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
+  if (!in.read(m0) || !in.read(m1) || !in.read(version) || !in.read(kind)) return truncated();
+  if (m0 != magic_0 || m1 != magic_1) {
+    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
+    return finish();
+  }
+  if (version != format_version) {
+    say(r, path, "format version %lu, this build reads version %lu", static_cast<unsigned long>(version),
+        static_cast<unsigned long>(format_version));
+    return finish();
+  }
+  if (kind != static_cast<std::uint32_t>(Controller::maif_q16)) {
+    say(r, path, "controller %lu is not the fixed-point MAIF", static_cast<unsigned long>(kind));
+    return finish();
+  }
+  std::uint32_t hash[hash_words] = {};
+  for (std::uint32_t& w : hash)
+    if (!in.read(w)) return truncated();
+  if (!hash_matches(hash)) {
+    say(r, path, "recorded with another model than the linked fixture32_q16");
+    return finish();
+  }
+  std::uint32_t steps = 0, frame_words = 0, warm_up = 0, param_words = 0;
+  if (!in.read(steps) || !in.read(frame_words) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+  if (param_words != maif_q16_param_words || frame_words != image_size) {
+    say(r, path, "%lu parameter words, image size %lu: not this version's MAIF-Q16 layout",
+        static_cast<unsigned long>(param_words), static_cast<unsigned long>(frame_words));
+    return finish();
+  }
+  if (warm_up > max_warm_up) {
+    say(r, path, "%lu warm-up iterations asked for, at most %lu", static_cast<unsigned long>(warm_up),
+        static_cast<unsigned long>(max_warm_up));
+    return finish();
+  }
+  kernel::MaifParameters<Q, MaifQ16Model> params{};
+  kernel::JointLimits<Q, 7> limits{};
+  bool ok = true;
+  visit_fixed_fields(params, [&](auto& q) { ok = ok && read_raw(in, q); },
+                     [&](std::int32_t& v) {
+                       std::uint32_t w = 0;
+                       ok = ok && in.read(w);
+                       v = static_cast<std::int32_t>(w);
+                     });
+  visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
+  if (!ok) return truncated();
+  const char* refused = limits_error(limits);
+  if (!refused && params.pixel_weighting != kernel::PixelWeighting::std_mask &&
+      params.pixel_weighting != kernel::PixelWeighting::inverse_variance)
+    refused = "unknown pixel weighting";
+  if (!refused) refused = kernel::fixed_parameters_error(params);
+  if (refused) {
+    say(r, path, "the recorded parameters are refused: %s", refused);
+    return finish();
+  }
+  const FixedMaif maif(params, limits);
+  if (!maif.constants_finite()) {
+    say(r, path, "the recorded parameters overflow the fixed-point formats");
+    return finish();
+  }
+
+  kernel::JointSensors<Q, 7> sensors{};
+  Q z0[latent_size];
+  std::uint32_t start_flag = 0;
+  if (!read_qs(in, sensors.q.data(), 7) || !read_qs(in, sensors.qdot.data(), 7) || !read_qs(in, z0, latent_size) ||
+      !in.read(start_flag))
+    return truncated();
+  if (start_flag != 1) {
+    say(r, path, "start flag %lu: a MAIF-Q16 trace starts with its warm-up frame", static_cast<unsigned long>(start_flag));
+    return finish();
+  }
+  if (!read_qs(in, frame, image_size)) return truncated();
+  maif.reset(state, z0, sensors);
+  maif.warm_up(state, workspace, sensors, frame, static_cast<int>(warm_up));
+
+  bool have_goal_image = false;
+  std::uint32_t fault_steps = 0, visual_steps = 0;
+  for (std::uint32_t k = 0; k < steps; ++k) {
+    kernel::MaifGoal<Q, 7> goal{};
+    std::uint32_t flags = 0;
+    if (!read_qs(in, sensors.q.data(), 7) || !read_qs(in, sensors.qdot.data(), 7) || !read_qs(in, goal.q.data(), 7) ||
+        !in.read(flags))
+      return truncated();
+    if (flags & ~known_flags) {
+      say(r, path, "step %lu: unknown flag bits 0x%lx", static_cast<unsigned long>(k), static_cast<unsigned long>(flags));
+      return finish();
+    }
+    if ((flags & flag_new_frame) && !read_qs(in, frame, image_size)) return truncated();
+    if (flags & flag_new_goal_image) {
+      if (!read_qs(in, goal_image, image_size)) return truncated();
+      have_goal_image = true;
+    }
+    if ((flags & flag_goal_image) && !have_goal_image) {
+      say(r, path, "step %lu: a goal image is passed before any was given", static_cast<unsigned long>(k));
+      return finish();
+    }
+    goal.image = (flags & flag_goal_image) ? goal_image : nullptr;
+    kernel::JointVector<Q, 7> want_torque{}, want_mu{}, want_mu_prime{};
+    std::uint32_t want_fault = 0, want_visual = 0;
+    Q want_energy{}, want_image_error{}, want_goal_error{};
+    if (!read_qs(in, want_torque.data(), 7) || !in.read(want_fault) || !read_q(in, want_energy) ||
+        !read_qs(in, want_mu.data(), 7) || !read_qs(in, want_mu_prime.data(), 7) || !read_q(in, want_image_error) ||
+        !read_q(in, want_goal_error) || !in.read(want_visual))
+      return truncated();
+
+    const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
+    const FixedMaif::Output out =
+        maif.step(state, workspace, sensors, (flags & flag_image) ? frame : nullptr, goal, (flags & flag_new_frame) != 0);
+    if (timer && timer->now && timer->count < timer->capacity) timer->durations[timer->count++] = timer->now() - t0;
+
+    const std::uint32_t fault = fixed_fault_word(out.status);
+    bool same = fault == want_fault && out.free_energy.raw() == want_energy.raw() &&
+                out.image_error.raw() == want_image_error.raw() && out.goal_image_error.raw() == want_goal_error.raw() &&
+                (out.visual_updated ? 1u : 0u) == want_visual;
+    for (std::size_t i = 0; i < 7; ++i)
+      same = same && out.torque[i].raw() == want_torque[i].raw() && out.mu[i].raw() == want_mu[i].raw() &&
+             out.mu_prime[i].raw() == want_mu_prime[i].raw();
+    if (!same) {
+      say(r, path, "step %lu: the replayed outputs differ from the recorded ones (torque[0] raw %ld recorded, %ld replayed)",
+          static_cast<unsigned long>(k), static_cast<long>(want_torque[0].raw()), static_cast<long>(out.torque[0].raw()));
+      return finish();
+    }
+    fault_steps += (fault & MAIF_FAULT_MASK) ? 1u : 0u;
+    visual_steps += out.visual_updated ? 1u : 0u;
+    r.steps = k + 1;
+  }
+  if (const char* bad_end = read_trailer(in, f)) {
+    say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
+    return finish();
+  }
+  r.ok = true;
+  say(r, path, "MAIF-Q16 fixture32, %lu steps bit-exact (%lu fault steps, %lu visual steps)",
+      static_cast<unsigned long>(steps), static_cast<unsigned long>(fault_steps), static_cast<unsigned long>(visual_steps));
+  return finish();
+}
+
+}  // namespace maif::golden
