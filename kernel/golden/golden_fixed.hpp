@@ -60,6 +60,40 @@ void visit_fixed_fields(kernel::JointLimits<Q, 7>& l, F f) {
   for (Q& x : l.dtau_max) f(x);
 }
 
+// The readers the fixed-point replays share (golden_fixed_check.cpp, golden_maif_fixed_check.cpp).
+// One raw Q word into any Q format.
+template <class QValue>
+bool read_q(WordReader& in, QValue& v) {
+  std::uint32_t w = 0;
+  if (!in.read(w)) return false;
+  v = QValue::from_raw(static_cast<typename QValue::storage_type>(w));
+  return true;
+}
+
+template <std::size_t N>
+bool read_vector(WordReader& in, kernel::JointVector<Q, N>& v) {
+  bool ok = true;
+  for (Q& x : v) ok = ok && read_q(in, x);
+  return ok;
+}
+
+// A parameter set in its visitor's order (visit_fixed_fields).
+template <class P>
+bool read_fixed_params(WordReader& in, P& p) {
+  bool ok = true;
+  visit_fixed_fields(p, [&](auto& q) { ok = ok && read_q(in, q); },
+                     [&](std::int32_t& v) {
+                       std::uint32_t w = 0;
+                       ok = ok && in.read(w);
+                       v = static_cast<std::int32_t>(w);
+                     });
+  return ok;
+}
+
+// The first four words: the magic, the version and the controller (into `kind`). False, with r's
+// message said, when the file ends there, has no magic or is another version.
+bool read_preamble(WordReader& in, const char* path, CheckResult& r, std::uint32_t& kind);
+
 // Replays a PAIF-Q16 or BPC-Q16 file and compares every output word bit for bit. Streams the file;
 // no heap, no floating point. `timer` as check_file's.
 CheckResult check_fixed_file(const char* path, StepTimer* timer = nullptr);

@@ -3,35 +3,23 @@
 #include "golden_fixed.hpp"
 
 namespace maif::golden {
-namespace {
-
-template <class QValue>
-bool read_q(WordReader& in, QValue& v) {
-  std::uint32_t w = 0;
-  if (!in.read(w)) return false;
-  v = QValue::from_raw(static_cast<typename QValue::storage_type>(w));
+bool read_preamble(WordReader& in, const char* path, CheckResult& r, std::uint32_t& kind) {
+  std::uint32_t m0 = 0, m1 = 0, version = 0;
+  if (!in.read(m0) || !in.read(m1) || !in.read(version) || !in.read(kind)) {
+    say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
+    return false;
+  }
+  if (m0 != magic_0 || m1 != magic_1) {
+    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
+    return false;
+  }
+  if (version != format_version) {
+    say(r, path, "format version %lu, this build reads version %lu", static_cast<unsigned long>(version),
+        static_cast<unsigned long>(format_version));
+    return false;
+  }
   return true;
 }
-
-bool read_vector(WordReader& in, kernel::JointVector<Q, 7>& v) {
-  bool ok = true;
-  for (Q& x : v) ok = ok && read_q(in, x);
-  return ok;
-}
-
-template <class P>
-bool read_params(WordReader& in, P& p) {
-  bool ok = true;
-  visit_fixed_fields(p, [&](auto& q) { ok = ok && read_q(in, q); },
-                     [&](std::int32_t& v) {
-                       std::uint32_t w = 0;
-                       ok = ok && in.read(w);
-                       v = static_cast<std::int32_t>(w);
-                     });
-  return ok;
-}
-
-}  // namespace
 
 CheckResult check_fixed_file(const char* path, StepTimer* timer) {
   CheckResult r;
@@ -50,17 +38,8 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
     say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
     return finish();
   };
-  std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
-  if (!in.read(m0) || !in.read(m1) || !in.read(version) || !in.read(kind)) return truncated();
-  if (m0 != magic_0 || m1 != magic_1) {
-    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
-    return finish();
-  }
-  if (version != format_version) {
-    say(r, path, "format version %lu, this build reads version %lu", static_cast<unsigned long>(version),
-        static_cast<unsigned long>(format_version));
-    return finish();
-  }
+  std::uint32_t kind = 0;
+  if (!read_preamble(in, path, r, kind)) return finish();
   const bool paif = kind == static_cast<std::uint32_t>(Controller::paif_q16);
   if (!paif && kind != static_cast<std::uint32_t>(Controller::bpc_q16)) {
     say(r, path, "controller %lu is not a fixed-point one", static_cast<unsigned long>(kind));
@@ -80,7 +59,7 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
   kernel::PaifParameters<Q, 7> paif_params{};
   kernel::BpcParameters<Q, 7> bpc_params{};
   kernel::JointLimits<Q, 7> limits{};
-  bool ok = paif ? read_params(in, paif_params) : read_params(in, bpc_params);
+  bool ok = paif ? read_fixed_params(in, paif_params) : read_fixed_params(in, bpc_params);
   visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
   if (!ok) return truncated();
   const char* refused = limits_error(limits);

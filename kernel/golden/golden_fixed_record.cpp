@@ -33,14 +33,7 @@ std::string record_fixed_file(const std::string& path, const RecordOptions& o) {
   bpc_params.goal_time_constant = Q(0.05);  // the filter's path is part of the trace
   kernel::JointLimits<Q, 7> limits = kernel::panda_joint_limits<Q>();
 
-  out.write(magic_0);
-  out.write(magic_1);
-  out.write(format_version);
-  out.write(static_cast<std::uint32_t>(o.controller));
-  for (std::size_t i = 0; i < hash_words; ++i) out.write(0);
-  out.write(o.steps);
-  out.write(0);  // image size
-  out.write(0);  // warm-up
+  write_header_start(out, o.controller, nullptr, o.steps, 0, 0);
   out.write(static_cast<std::uint32_t>(paif ? paif_q16_param_words : bpc_q16_param_words));
   if (paif) {
     write_params(out, paif_params);
@@ -53,10 +46,7 @@ std::string record_fixed_file(const std::string& path, const RecordOptions& o) {
   Joints plant;
   auto sense = [&]() {
     kernel::JointSensors<Q, 7> s;
-    for (std::size_t i = 0; i < 7; ++i) {
-      s.q[i] = Q(plant.q[i] + rng.symmetric(1e-4));
-      s.qdot[i] = Q(plant.qdot[i] + rng.symmetric(1e-3));
-    }
+    read_noisy(plant, rng, s.q.data(), s.qdot.data());
     return s;
   };
   const FixedPaif paif_controller(paif_params, limits);

@@ -13,21 +13,6 @@ FixedMaif::State state;
 FixedMaif::Workspace workspace;
 Q frame[image_size], goal_image[image_size];
 
-bool read_q(WordReader& in, Q& v) {
-  std::uint32_t w = 0;
-  if (!in.read(w)) return false;
-  v = Q::from_raw(static_cast<std::int32_t>(w));
-  return true;
-}
-
-template <class QValue>
-bool read_raw(WordReader& in, QValue& v) {
-  std::uint32_t w = 0;
-  if (!in.read(w)) return false;
-  v = QValue::from_raw(static_cast<typename QValue::storage_type>(w));
-  return true;
-}
-
 bool read_qs(WordReader& in, Q* v, std::size_t n) {
   bool ok = true;
   for (std::size_t i = 0; i < n && ok; ++i) ok = read_q(in, v[i]);
@@ -62,17 +47,8 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
     return finish();
   };
-  std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
-  if (!in.read(m0) || !in.read(m1) || !in.read(version) || !in.read(kind)) return truncated();
-  if (m0 != magic_0 || m1 != magic_1) {
-    say(r, path, "not a maif golden file (no MAIFGOLD magic)");
-    return finish();
-  }
-  if (version != format_version) {
-    say(r, path, "format version %lu, this build reads version %lu", static_cast<unsigned long>(version),
-        static_cast<unsigned long>(format_version));
-    return finish();
-  }
+  std::uint32_t kind = 0;
+  if (!read_preamble(in, path, r, kind)) return finish();
   if (kind != static_cast<std::uint32_t>(Controller::maif_q16)) {
     say(r, path, "controller %lu is not the fixed-point MAIF", static_cast<unsigned long>(kind));
     return finish();
@@ -98,13 +74,7 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   }
   kernel::MaifParameters<Q, MaifQ16Model> params{};
   kernel::JointLimits<Q, 7> limits{};
-  bool ok = true;
-  visit_fixed_fields(params, [&](auto& q) { ok = ok && read_raw(in, q); },
-                     [&](std::int32_t& v) {
-                       std::uint32_t w = 0;
-                       ok = ok && in.read(w);
-                       v = static_cast<std::int32_t>(w);
-                     });
+  bool ok = read_fixed_params(in, params);
   visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
   if (!ok) return truncated();
   const char* refused = limits_error(limits);

@@ -55,14 +55,8 @@ std::string record_maif_q16_file(const std::string& path, const RecordOptions& o
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return "cannot write " + tmp;
   WordWriter out(f);
-  out.write(magic_0);
-  out.write(magic_1);
-  out.write(format_version);
-  out.write(static_cast<std::uint32_t>(o.controller));
-  write_hash(out, std::string(MaifQ16Model::weights_sha256).c_str());
-  out.write(o.steps);
-  out.write(static_cast<std::uint32_t>(image_size));
-  out.write(o.warm_up);
+  write_header_start(out, o.controller, std::string(MaifQ16Model::weights_sha256).c_str(), o.steps,
+                     static_cast<std::uint32_t>(image_size), o.warm_up);
   out.write(static_cast<std::uint32_t>(maif_q16_param_words));
   auto p = params;
   visit_fixed_fields(p, [&](auto& q) { out.write(static_cast<std::uint32_t>(q.raw())); },
@@ -73,10 +67,7 @@ std::string record_maif_q16_file(const std::string& path, const RecordOptions& o
   Joints plant;
   auto sense = [&]() {
     kernel::JointSensors<Q, 7> s;
-    for (std::size_t i = 0; i < 7; ++i) {
-      s.q[i] = Q(plant.q[i] + rng.symmetric(1e-4));
-      s.qdot[i] = Q(plant.qdot[i] + rng.symmetric(1e-3));
-    }
+    read_noisy(plant, rng, s.q.data(), s.qdot.data());
     return s;
   };
   constexpr std::uint32_t h = MaifQ16Model::image_height, w = MaifQ16Model::image_width;

@@ -29,6 +29,16 @@ struct Joints {
   }
 };
 
+// The plant's joints as a sensor reads them, with seeded noise (+-1e-4 rad, +-1e-3 rad/s, uniform),
+// into q[7] and qdot[7] of any scalar that converts from double (float, the Q formats).
+template <class T>
+void read_noisy(const Joints& plant, Rng& rng, T* q, T* qdot) {
+  for (std::size_t i = 0; i < 7; ++i) {
+    q[i] = T(plant.q[i] + rng.symmetric(1e-4));
+    qdot[i] = T(plant.qdot[i] + rng.symmetric(1e-3));
+  }
+}
+
 // A synthetic frame in [0, 1]: a bright blob whose place follows joints 1 and 2, on a dim background,
 // with seeded pixel noise.
 inline void render_blob(const std::array<double, 7>& q, std::uint32_t h, std::uint32_t w, Rng& rng,

@@ -11,7 +11,12 @@
 #include "golden_plant.hpp"
 
 namespace maif::golden {
-void write_hash(WordWriter& out, const char* hex) {
+void write_header_start(WordWriter& out, Controller controller, const char* hex, std::uint32_t steps,
+                        std::uint32_t image_size, std::uint32_t warm_up) {
+  out.write(magic_0);
+  out.write(magic_1);
+  out.write(format_version);
+  out.write(static_cast<std::uint32_t>(controller));
   for (std::size_t i = 0; i < hash_words; ++i) {
     std::uint32_t wd = 0;
     for (int b = 0; b < 4; ++b) {
@@ -20,6 +25,9 @@ void write_hash(WordWriter& out, const char* hex) {
     }
     out.write(wd);
   }
+  out.write(steps);
+  out.write(image_size);
+  out.write(warm_up);
 }
 
 bool standard_options(const std::string& name, RecordOptions& o) {
@@ -86,14 +94,8 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) return "cannot write " + tmp;
   WordWriter out(f);
-  out.write(magic_0);
-  out.write(magic_1);
-  out.write(format_version);
-  out.write(static_cast<std::uint32_t>(o.controller));
-  write_hash(out, is_maif ? info.weights_sha256 : nullptr);
-  out.write(o.steps);
-  out.write(image_size);
-  out.write(is_maif ? o.warm_up : 0);
+  write_header_start(out, o.controller, is_maif ? info.weights_sha256 : nullptr, o.steps, image_size,
+                     is_maif ? o.warm_up : 0);
   if (o.controller == Controller::paif) {
     out.write(static_cast<std::uint32_t>(field_count(paif_params)));
     write_fields(out, paif_params);
@@ -110,10 +112,7 @@ std::string record_file(const std::string& path, const RecordOptions& o) {
   Joints plant;
   auto sense = [&]() {
     maif_sensors s;
-    for (std::size_t i = 0; i < 7; ++i) {
-      s.q[i] = static_cast<float>(plant.q[i] + rng.symmetric(1e-4));
-      s.qdot[i] = static_cast<float>(plant.qdot[i] + rng.symmetric(1e-3));
-    }
+    read_noisy(plant, rng, s.q, s.qdot);
     return s;
   };
   maif_sensors initial = sense();

@@ -37,9 +37,11 @@ bool standard_options(const std::string& name, RecordOptions& out);
 // a one-line reason.
 std::string record_file(const std::string& path, const RecordOptions& options);
 
-// The model hash field: 64 ASCII hex digits as 16 words (4 characters each, the first in the low
-// byte); nullptr writes zeros (PAIF, BPC).
-void write_hash(WordWriter& out, const char* hex);
+// The header's first words, as every recorder (float and fixed-point) writes them: the magic, the
+// version, the controller, the model hash (64 ASCII hex digits as 16 words, 4 characters each, the
+// first in the low byte; nullptr writes zeros, for PAIF and BPC), steps, image size and warm-up.
+void write_header_start(WordWriter& out, Controller controller, const char* hash_hex, std::uint32_t steps,
+                        std::uint32_t image_size, std::uint32_t warm_up);
 
 // The end of every recorder (float and fixed-point): the trailer and CRC after the steps, then close
 // and rename `tmp` to `path`; on any failure `tmp` is removed. Empty string on success, else a reason.
