@@ -316,3 +316,46 @@ TEST_CASE("without a usable OSMesa rasteriser the constructor says so" * doctest
   CHECK(message.find("OSMesa") != std::string::npos);
   CHECK(message.find("context") != std::string::npos);
 }
+
+TEST_CASE("observability: the pixels one joint's 0.1 rad moves, per joint; the wrist moves few") {
+  // Over seeded poses of the reach box (the babbling ranges, with the hand), each joint in turn is
+  // moved by 0.1 rad and the 128x128 frames compared: the pixels whose grey level changes by more than
+  // 0.05 (13 of 255), and the RMS difference over the frame on [0, 1] intensities. Printed, because
+  // the vision issue's image-only targets (0.05 rad on q1-q4, 0.10 on q5-q6) need a decoder whose own
+  // reconstruction error is below these differences.
+  const RigidBodyModel model(maif::test::panda_with_hand());
+  Camera camera(maif::test::panda_with_hand(), config_of_size(128));
+  const auto poses = maif::test::babbling_poses(100, 91);
+  std::array<double, 7> changed{}, rms{};
+  std::array<int, 7> fewest{};
+  fewest.fill(128 * 128);
+  for (const auto& q : poses) {
+    const auto base = render(camera, poses_of(model, q));
+    for (int j = 0; j < 7; ++j) {
+      Eigen::VectorXd moved = q;
+      moved[j] += 0.1;
+      const auto image = render(camera, poses_of(model, moved));
+      int count = 0;
+      double sq = 0;
+      for (std::size_t p = 0; p < image.size(); ++p) {
+        const double d = (static_cast<double>(image[p]) - static_cast<double>(base[p])) / 255.0;
+        count += std::abs(d) > 0.05 ? 1 : 0;
+        sq += d * d;
+      }
+      changed[static_cast<std::size_t>(j)] += count;
+      rms[static_cast<std::size_t>(j)] += std::sqrt(sq / static_cast<double>(image.size()));
+      fewest[static_cast<std::size_t>(j)] = std::min(fewest[static_cast<std::size_t>(j)], count);
+    }
+  }
+  const double n = static_cast<double>(poses.size());
+  for (std::size_t j = 0; j < 7; ++j) {
+    changed[j] /= n;
+    rms[j] /= n;
+    MESSAGE("q" << j + 1 << " +0.1 rad: " << changed[j] << " pixels change (fewest " << fewest[j]
+                << "), RMS frame difference " << rms[j]);
+  }
+  for (std::size_t j = 0; j < 4; ++j) CHECK(changed[j] > 200);  // shoulder and elbow move the arm visibly
+  for (std::size_t j = 4; j < 7; ++j) CHECK(changed[j] >= 1);   // every joint is seen at all
+  const double least_proximal = *std::min_element(changed.begin(), changed.begin() + 4);
+  CHECK(changed[6] < least_proximal / 5);  // the flange roll turns the hand about its own axis
+}
