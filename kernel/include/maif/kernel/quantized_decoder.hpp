@@ -8,7 +8,11 @@
 //   quantized_decoder_vjp(ws, dz);               // dz = J_g(z)^T dy, same format
 // Both return false when a value overflowed (the pass's outputs then hold the overflow marker
 // somewhere; the caller treats the step as non-finite). An input holding the marker is refused too.
-// The VJP uses the activations of the last forward pass, which must have been at the same z.
+// The VJP uses the activations of the last forward pass, which must have been at the same z, and
+// overwrites them: each layer's input cotangent is written over the previous layer's output (times
+// that layer's act', which is all the VJP needs of it), so the workspace holds the layer outputs and
+// one output-sized cotangent, not two more activation-sized buffers. The decoder's output (g(z), the
+// predicted image or joints) is not overwritten.
 // DecoderPath picks the layers' loops: reference (quantized_layers.hpp) or fast
 // (quantized_layers_fast.hpp); the two give the same bits, so the path is a speed choice only.
 #include <array>
@@ -36,11 +40,12 @@ concept QuantizedDecoderLayers = DecoderLayers<Tuple> && quantized_detail::quant
 template <QuantizedDecoderLayers Layers>
 struct QuantizedDecoderWorkspace {
   using Shape = DecoderShape<Layers>;
-  std::array<std::int32_t, Shape::values_offset[Shape::count]> values{};  // every layer's output, in order
-  std::array<std::int32_t, Shape::max_activation> cotangent_a{}, cotangent_b{};
+  // Every layer's output, in order; after a VJP the first count - 1 hold cotangents (header comment).
+  std::array<std::int32_t, Shape::values_offset[Shape::count]> values{};
+  std::array<std::int32_t, Shape::output_size> cotangent{};  // dL/dg
 
   const std::int32_t* output() const { return values.data() + Shape::values_offset[Shape::count - 1]; }
-  std::int32_t* output_cotangent() { return cotangent_a.data(); }
+  std::int32_t* output_cotangent() { return cotangent.data(); }
 };
 
 namespace quantized_detail {
@@ -60,25 +65,32 @@ bool layer_forward(const std::int32_t* x, std::int32_t* y) {
   }
 }
 
-template <DecoderPath P, class L>
+template <DecoderPath P, class L, Activation Prev, bool OwnActivation>
 bool layer_vjp(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
   if constexpr (P == DecoderPath::fast) {
-    return quantized_layer_vjp_fast<L>(y, dy, dx);
+    return quantized_layer_vjp_fast<L, Prev, OwnActivation>(y, dy, dx);
   } else {
-    return quantized_layer_vjp<L>(y, dy, dx);
+    return quantized_layer_vjp<L, Prev, OwnActivation>(y, dy, dx);
   }
 }
 
+// Layer I's VJP in the in-place schedule: its cotangent is the workspace's output cotangent (the last
+// layer, whose act' is applied here) or the slot of its own output, where layer I + 1 wrote it with
+// act' applied; its input cotangent goes over layer I - 1's output (or to dz).
 template <DecoderPath P, class Layers, std::size_t I>
-bool vjp_from(QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dy, std::int32_t* other, std::int32_t* dz) {
+bool vjp_from(QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dz) {
   using Shape = DecoderShape<Layers>;
   using L = typename Shape::template layer<I>;
-  const std::int32_t* y = ws.values.data() + Shape::values_offset[I];
+  constexpr bool last = I + 1 == Shape::count;
+  std::int32_t* y = ws.values.data() + Shape::values_offset[I];
+  std::int32_t* dy = last ? ws.cotangent.data() : y;
   if constexpr (I == 0) {
-    return layer_vjp<P, L>(y, dy, dz);
+    return layer_vjp<P, L, Activation::identity, last>(y, dy, dz);
   } else {
-    const bool ok = layer_vjp<P, L>(y, dy, other);
-    return vjp_from<P, Layers, I - 1>(ws, other, dy, dz) && ok;
+    using Previous = typename Shape::template layer<I - 1>;
+    std::int32_t* x = ws.values.data() + Shape::values_offset[I - 1];
+    const bool ok = layer_vjp<P, L, Previous::desc.activation, last>(y, dy, x);
+    return vjp_from<P, Layers, I - 1>(ws, dz) && ok;
   }
 }
 
@@ -101,9 +113,8 @@ bool quantized_decoder_forward(const std::int32_t* z, QuantizedDecoderWorkspace<
 template <DecoderPath P = DecoderPath::reference, QuantizedDecoderLayers Layers>
 bool quantized_decoder_vjp(QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dz) {
   using Shape = DecoderShape<Layers>;
-  const bool ok = quantized_detail::none_is_marker(ws.cotangent_a.data(), Shape::output_size);
-  return quantized_detail::vjp_from<P, Layers, Shape::count - 1>(ws, ws.cotangent_a.data(), ws.cotangent_b.data(), dz) &&
-         ok;
+  const bool ok = quantized_detail::none_is_marker(ws.cotangent.data(), Shape::output_size);
+  return quantized_detail::vjp_from<P, Layers, Shape::count - 1>(ws, dz) && ok;
 }
 
 }  // namespace maif::kernel

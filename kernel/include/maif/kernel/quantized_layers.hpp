@@ -134,6 +134,18 @@ constexpr std::int32_t activation_vjp(std::int32_t y, std::int32_t dy) {
   }
 }
 
+// Writes one input cotangent r into `slot`: as is, or, in the decoder's in-place schedule
+// (quantized_decoder.hpp), times act'_Prev of the previous layer's output that the slot holds and r
+// replaces. The same values as applying act'_Prev at the start of the previous layer's VJP.
+template <Activation Prev>
+constexpr void store_cotangent(std::int32_t& slot, std::int32_t r) {
+  if constexpr (Prev == Activation::identity) {
+    slot = r;
+  } else {
+    slot = activation_vjp<Prev>(slot, r);
+  }
+}
+
 }  // namespace quantized_detail
 
 // y = act(W x + b): x with FI fraction bits, y with FO. False if an output overflowed (it holds the marker).
@@ -183,21 +195,24 @@ bool quantized_layer_forward(const std::int32_t* x, std::int32_t* y) {
 }
 
 // Overwrites dy with act'(y) dy and writes dx = W^T dy, all in the caller's cotangent format. False if
-// an input cotangent overflowed.
-template <QuantizedDecoderLayer L>
+// an input cotangent overflowed. The decoder's in-place schedule (quantized_decoder.hpp) passes
+// OwnActivation = false when dy already carries act'(y) (y is then not read), and Prev, the previous
+// layer's activation, when dx is that layer's output: each dx_i is written as act'_Prev(x_i) dx_i.
+template <QuantizedDecoderLayer L, Activation Prev = Activation::identity, bool OwnActivation = true>
 bool quantized_layer_vjp(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
   using namespace quantized_detail;
   using S = Scales<L>;
   constexpr auto A = L::desc.activation;
   constexpr int total = S::max_shift;
   bool ok = true;
-  for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
+  if constexpr (OwnActivation)
+    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t i = 0; i < in; ++i) {
       Wide acc = 0;
       for (std::size_t o = 0; o < out; ++o) acc += Wide(L::qweight[o * in + i]) * (Wide(dy[o]) * S::align[o]);
-      dx[i] = requantize(acc, total, ok);
+      store_cotangent<Prev>(dx[i], requantize(acc, total, ok));
     }
   } else {
     // dx[ci][iy][ix] = sum_{co,ky,kx} W[ci][co][ky][kx] d[co][iy*s - p + ky][ix*s - p + kx]
@@ -221,7 +236,7 @@ bool quantized_layer_vjp(const std::int32_t* y, std::int32_t* dy, std::int32_t* 
               }
             }
           }
-          dx[(static_cast<std::size_t>(ci) * ih + iy) * iw + ix] = requantize(acc, total, ok);
+          store_cotangent<Prev>(dx[(static_cast<std::size_t>(ci) * ih + iy) * iw + ix], requantize(acc, total, ok));
         }
   }
   return ok;

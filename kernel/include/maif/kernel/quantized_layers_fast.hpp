@@ -112,15 +112,16 @@ bool quantized_layer_forward_fast(const std::int32_t* x, std::int32_t* y) {
   }
 }
 
-// Same contract as quantized_layer_vjp.
-template <QuantizedDecoderLayer L>
+// Same contract as quantized_layer_vjp (Prev and OwnActivation included).
+template <QuantizedDecoderLayer L, Activation Prev = Activation::identity, bool OwnActivation = true>
 bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
   using namespace quantized_detail;
   using S = Scales<L>;
   constexpr auto A = L::desc.activation;
   constexpr int total = S::max_shift;
   bool ok = true;
-  for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
+  if constexpr (OwnActivation)
+    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     std::array<Wide, in> acc{};
@@ -131,7 +132,7 @@ bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int3
       const auto* w = &L::qweight[o * in];
       for (std::size_t i = 0; i < in; ++i) acc[i] += (Wide(w[i]) * d) << align;
     }
-    for (std::size_t i = 0; i < in; ++i) dx[i] = requantize(acc[i], total, ok);
+    for (std::size_t i = 0; i < in; ++i) store_cotangent<Prev>(dx[i], requantize(acc[i], total, ok));
   } else {
     constexpr int ci_n = L::desc.in.c, ih = L::desc.in.h, iw = L::desc.in.w;
     constexpr int co_n = L::desc.out.c, oh = L::desc.out.h, ow = L::desc.out.w;
@@ -172,7 +173,7 @@ bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int3
         }
         }
         std::int32_t* out = dx + (static_cast<std::size_t>(ci) * ih + iy) * iw;
-        for (int ix = 0; ix < iw; ++ix) out[ix] = requantize(acc[static_cast<std::size_t>(ix)], total, ok);
+        for (int ix = 0; ix < iw; ++ix) store_cotangent<Prev>(out[ix], requantize(acc[static_cast<std::size_t>(ix)], total, ok));
       }
   }
   return ok;
