@@ -13,6 +13,7 @@
 #include "maif/kernel/maif_fixed.hpp"
 #include "maif/model/fixture32_q16.hpp"
 #include "maif_q16_run.hpp"
+#include "toy_joints.hpp"
 
 namespace {
 
@@ -63,16 +64,9 @@ Run closed_loop(const MaifParameters<T, Model>& p, const JointLimits<T, 7>& limi
 
   auto rig = std::make_unique<Rig<T>>(p, limits);
   for (std::size_t i = 0; i < Model::image_size; ++i) rig->goal_image[i] = T(ref->ws.visual.output()[i]);
-  std::array<double, 7> q{}, qd{};
-  for (std::size_t j = 0; j < 7; ++j) q[j] = q0[j];
-  auto sensors = [&] {
-    JointSensors<T, 7> s{};
-    for (std::size_t j = 0; j < 7; ++j) {
-      s.q[j] = T(q[j]);
-      s.qdot[j] = T(qd[j]);
-    }
-    return s;
-  };
+  maif::test::ToyJoints plant;
+  for (std::size_t j = 0; j < 7; ++j) plant.q[j] = q0[j];
+  auto sensors = [&] { return plant.sensors<T>(); };
   std::array<T, Model::latent_size> z0_t{};
   for (std::size_t i = 0; i < z0.size(); ++i) z0_t[i] = T(z0[i]);
   REQUIRE_FALSE(rig->maif.reset(rig->state, z0_t.data(), sensors()).fault());
@@ -83,16 +77,11 @@ Run closed_loop(const MaifParameters<T, Model>& p, const JointLimits<T, 7>& limi
   for (int k = 0; k < steps; ++k) {
     const auto out = rig->maif.step(rig->state, rig->ws, sensors(), nullptr, goal);
     run.faults += out.status.fault() ? 1 : 0;
-    std::array<double, 7> tau{};
-    for (std::size_t j = 0; j < 7; ++j) {
-      tau[j] = double(out.torque[j]);
-      qd[j] += 0.001 * (tau[j] - 2.0 * qd[j]) / 0.5;
-      q[j] += 0.001 * qd[j];
-    }
+    const std::array<double, 7> tau = plant.advance(out.torque);
     run.torques.push_back(tau);
   }
   double sq = 0;
-  for (std::size_t j = 0; j < 7; ++j) sq += (q[j] - q_goal[j]) * (q[j] - q_goal[j]);
+  for (std::size_t j = 0; j < 7; ++j) sq += (plant.q[j] - q_goal[j]) * (plant.q[j] - q_goal[j]);
   run.final_goal_error = std::sqrt(sq);
   return run;
 }

@@ -14,6 +14,7 @@
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "model_fixtures.hpp"
+#include "toy_joints.hpp"
 
 namespace {
 
@@ -389,20 +390,13 @@ std::vector<std::array<double, 7>> closed_loop_torques(double seconds, double& f
   p.visual_period = 10;
   auto rig = std::make_unique<Rig<T, Model>>(p, panda_joint_limits<T>());
   const auto z0 = seeded_latent<double, Model>(0.3, 0.5);
-  std::array<double, 7> q{}, qd{};
+  maif::test::ToyJoints plant;
   JointVector<double, 7> q_goal{};
   std::vector<double> start_image, goal_image;
-  decode<double, Model>(z0, q, start_image);
+  decode<double, Model>(z0, plant.q, start_image);
   decode<double, Model>(nearby(z0), q_goal, goal_image);
   for (std::size_t i = 0; i < Model::image_size; ++i) rig->goal_image[i] = T(goal_image[i]);
-  auto sensors = [&] {
-    JointSensors<T, 7> s{};
-    for (std::size_t j = 0; j < 7; ++j) {
-      s.q[j] = T(q[j]);
-      s.qdot[j] = T(qd[j]);
-    }
-    return s;
-  };
+  auto sensors = [&] { return plant.sensors<T>(); };
   std::array<T, Model::latent_size> z0_t{};
   for (std::size_t i = 0; i < z0.size(); ++i) z0_t[i] = T(z0[i]);
   rig->maif.reset(rig->state, z0_t.data(), sensors());
@@ -413,15 +407,10 @@ std::vector<std::array<double, 7>> closed_loop_torques(double seconds, double& f
   const int steps = static_cast<int>(seconds / 0.001);
   for (int k = 0; k < steps; ++k) {
     const auto out = rig->maif.step(rig->state, rig->ws, sensors(), nullptr, goal);
-    std::array<double, 7> tau{};
-    for (std::size_t j = 0; j < 7; ++j) {
-      tau[j] = double(out.torque[j]);
-      qd[j] += 0.001 * (tau[j] - 2.0 * qd[j]) / 0.5;
-      q[j] += 0.001 * qd[j];
-    }
+    const std::array<double, 7> tau = plant.advance(out.torque);
     torques.push_back(tau);
   }
-  final_goal_error = distance(JointVector<double, 7>(q), q_goal);
+  final_goal_error = distance(JointVector<double, 7>(plant.q), q_goal);
   return torques;
 }
 
