@@ -125,11 +125,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     return finish();
   }
   char hash[hash_words * 4 + 1] = {};
-  for (std::size_t i = 0; i < hash_words; ++i) {
-    std::uint32_t w = 0;
-    if (!in.read(w)) return truncated();
-    for (int b = 0; b < 4; ++b) hash[4 * i + b] = static_cast<char>((w >> (8 * b)) & 0xffu);
-  }
+  if (!read_hash(in, hash)) return truncated();
   std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
   if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
 

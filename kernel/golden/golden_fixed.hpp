@@ -70,11 +70,16 @@ bool read_q(WordReader& in, QValue& v) {
   return true;
 }
 
+// n Q15.16 words into v[0..n).
+inline bool read_qs(WordReader& in, Q* v, std::size_t n) {
+  bool ok = true;
+  for (std::size_t i = 0; i < n && ok; ++i) ok = read_q(in, v[i]);
+  return ok;
+}
+
 template <std::size_t N>
 bool read_vector(WordReader& in, kernel::JointVector<Q, N>& v) {
-  bool ok = true;
-  for (Q& x : v) ok = ok && read_q(in, x);
-  return ok;
+  return read_qs(in, v.data(), N);
 }
 
 // A parameter set in its visitor's order (visit_fixed_fields).

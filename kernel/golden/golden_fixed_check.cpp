@@ -45,10 +45,8 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
     say(r, path, "controller %lu is not a fixed-point one", static_cast<unsigned long>(kind));
     return finish();
   }
-  for (std::size_t i = 0; i < hash_words; ++i) {
-    std::uint32_t w = 0;
-    if (!in.read(w)) return truncated();
-  }
+  char hash[hash_words * 4 + 1] = {};  // all zero in PAIF and BPC traces; not checked
+  if (!read_hash(in, hash)) return truncated();
   std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
   if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
   if (param_words != (paif ? paif_q16_param_words : bpc_q16_param_words) || image_size != 0 || warm_up != 0) {

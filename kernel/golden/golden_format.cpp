@@ -62,6 +62,16 @@ const char* read_trailer(WordReader& in, std::FILE* f) {
   return nullptr;
 }
 
+bool read_hash(WordReader& in, char (&hex)[hash_words * 4 + 1]) {
+  for (std::size_t i = 0; i < hash_words; ++i) {
+    std::uint32_t w = 0;
+    if (!in.read(w)) return false;
+    for (int b = 0; b < 4; ++b) hex[4 * i + b] = static_cast<char>((w >> (8 * b)) & 0xffu);
+  }
+  hex[hash_words * 4] = '\0';
+  return true;
+}
+
 std::uint32_t peek_controller(const char* path) {
   std::FILE* f = std::fopen(path, "rb");
   if (!f) return 0;

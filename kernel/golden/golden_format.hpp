@@ -84,6 +84,10 @@ class WordReader {
   bool failed_ = false;
 };
 
+// The header's model hash field (hash_words words, 4 characters each, the first in the low byte) as a
+// NUL-terminated string of its 64 characters. False if the file ends first.
+bool read_hash(WordReader& in, char (&hex)[hash_words * 4 + 1]);
+
 // The controller word of the golden file at `path`, or 0 if it cannot be opened or does not start with
 // the magic: readers pick the replay by it (MAIF-Q16 traces have their own, golden_maif_fixed.hpp).
 std::uint32_t peek_controller(const char* path);

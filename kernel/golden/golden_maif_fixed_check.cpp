@@ -13,20 +13,6 @@ FixedMaif::State state;
 FixedMaif::Workspace workspace;
 Q frame[image_size], goal_image[image_size];
 
-bool read_qs(WordReader& in, Q* v, std::size_t n) {
-  bool ok = true;
-  for (std::size_t i = 0; i < n && ok; ++i) ok = read_q(in, v[i]);
-  return ok;
-}
-
-bool hash_matches(const std::uint32_t (&words)[hash_words]) {
-  const auto& hex = MaifQ16Model::weights_sha256;
-  if (hex.size() != 4 * hash_words) return false;
-  for (std::size_t i = 0; i < hash_words; ++i)
-    for (int b = 0; b < 4; ++b)
-      if (static_cast<unsigned char>(hex[4 * i + b]) != ((words[i] >> (8 * b)) & 0xffu)) return false;
-  return true;
-}
 
 }  // namespace
 
@@ -53,10 +39,9 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     say(r, path, "controller %lu is not the fixed-point MAIF", static_cast<unsigned long>(kind));
     return finish();
   }
-  std::uint32_t hash[hash_words] = {};
-  for (std::uint32_t& w : hash)
-    if (!in.read(w)) return truncated();
-  if (!hash_matches(hash)) {
+  char hash[hash_words * 4 + 1] = {};
+  if (!read_hash(in, hash)) return truncated();
+  if (MaifQ16Model::weights_sha256 != hash) {
     say(r, path, "recorded with another model than the linked fixture32_q16");
     return finish();
   }
@@ -95,7 +80,7 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   kernel::JointSensors<Q, 7> sensors{};
   Q z0[latent_size];
   std::uint32_t start_flag = 0;
-  if (!read_qs(in, sensors.q.data(), 7) || !read_qs(in, sensors.qdot.data(), 7) || !read_qs(in, z0, latent_size) ||
+  if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_qs(in, z0, latent_size) ||
       !in.read(start_flag))
     return truncated();
   if (start_flag != 1) {
@@ -111,7 +96,7 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   for (std::uint32_t k = 0; k < steps; ++k) {
     kernel::MaifGoal<Q, 7> goal{};
     std::uint32_t flags = 0;
-    if (!read_qs(in, sensors.q.data(), 7) || !read_qs(in, sensors.qdot.data(), 7) || !read_qs(in, goal.q.data(), 7) ||
+    if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_vector(in, goal.q) ||
         !in.read(flags))
       return truncated();
     if (flags & ~known_flags) {
@@ -131,8 +116,8 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     kernel::JointVector<Q, 7> want_torque{}, want_mu{}, want_mu_prime{};
     std::uint32_t want_fault = 0, want_visual = 0;
     Q want_energy{}, want_image_error{}, want_goal_error{};
-    if (!read_qs(in, want_torque.data(), 7) || !in.read(want_fault) || !read_q(in, want_energy) ||
-        !read_qs(in, want_mu.data(), 7) || !read_qs(in, want_mu_prime.data(), 7) || !read_q(in, want_image_error) ||
+    if (!read_vector(in, want_torque) || !in.read(want_fault) || !read_q(in, want_energy) ||
+        !read_vector(in, want_mu) || !read_vector(in, want_mu_prime) || !read_q(in, want_image_error) ||
         !read_q(in, want_goal_error) || !in.read(want_visual))
       return truncated();
 

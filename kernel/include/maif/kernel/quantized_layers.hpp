@@ -146,6 +146,14 @@ constexpr void store_cotangent(std::int32_t& slot, std::int32_t r) {
   }
 }
 
+// The start of a layer's VJP: dy <- act'(y) dy in place, unless the decoder's in-place schedule
+// already applied it (OwnActivation false; y is then not read).
+template <class L, bool OwnActivation>
+void activate_cotangent(const std::int32_t* y, std::int32_t* dy) {
+  if constexpr (OwnActivation)
+    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<L::desc.activation>(y[o], dy[o]);
+}
+
 }  // namespace quantized_detail
 
 // y = act(W x + b): x with FI fraction bits, y with FO. False if an output overflowed (it holds the marker).
@@ -202,11 +210,9 @@ template <QuantizedDecoderLayer L, Activation Prev = Activation::identity, bool 
 bool quantized_layer_vjp(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
   using namespace quantized_detail;
   using S = Scales<L>;
-  constexpr auto A = L::desc.activation;
   constexpr int total = S::max_shift;
   bool ok = true;
-  if constexpr (OwnActivation)
-    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
+  activate_cotangent<L, OwnActivation>(y, dy);
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t i = 0; i < in; ++i) {

@@ -117,11 +117,9 @@ template <QuantizedDecoderLayer L, Activation Prev = Activation::identity, bool 
 bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int32_t* dx) {
   using namespace quantized_detail;
   using S = Scales<L>;
-  constexpr auto A = L::desc.activation;
   constexpr int total = S::max_shift;
   bool ok = true;
-  if constexpr (OwnActivation)
-    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = activation_vjp<A>(y[o], dy[o]);
+  activate_cotangent<L, OwnActivation>(y, dy);
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     std::array<Wide, in> acc{};
