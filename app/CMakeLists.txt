@@ -45,7 +45,7 @@ target_link_libraries(maif_runtime PRIVATE maif_warnings maif_kernel_fast)
 if(TARGET maif_model_mvae128 AND NOT MAIF_DEV_RANDOM_MODEL)
   target_link_libraries(maif_runtime PRIVATE maif_model_mvae128)
   target_compile_definitions(maif_runtime PRIVATE MAIF_MODEL_HEADER="maif/model/mvae128.hpp"
-                             MAIF_MODEL_TYPE=maif::model::mvae128)
+                             MAIF_MODEL_TYPE=maif::model::mvae128 MAIF_MODEL_Q8_TYPE=maif::model::mvae128_q8)
 elseif(MAIF_DEV_RANDOM_MODEL)
   target_link_libraries(maif_runtime PRIVATE maif_model_mvae128_random)
   target_compile_definitions(maif_runtime PRIVATE MAIF_MODEL_HEADER="maif/model/mvae128_random.hpp"

@@ -72,7 +72,7 @@ struct MaifOptions {
   int visual_period = 1;  // image terms every N controller steps
   int visual_slices = 1;  // one frame's visual work spread over N steps (kernel/maif.hpp); <= visual_period
   int warm_up = 300;      // start-up iterations without action (the paper: 300)
-  std::string precision = "float";  // "float", or "q16": the fixed-point step (kernel/maif_fixed.hpp)
+  std::string precision = "float";  // "float", "q16" or "q8": the fixed-point step (kernel/maif_fixed.hpp)
 };
 
 struct ControllerOptions {

@@ -95,7 +95,7 @@ class MaifController final : public LoopController, public MentalSimulation {
       throw std::invalid_argument("--maif-visual-slices (" + std::to_string(o.maif.visual_slices) +
                                   ") must be <= --maif-visual-period (" + std::to_string(o.maif.visual_period) +
                                   "): a frame's sliced work must end before the next frame's starts");
-    if (o.maif.visual_slices > 1 && o.maif.precision == "q16")
+    if (o.maif.visual_slices > 1 && o.maif.precision != "float")
       throw std::invalid_argument("--maif-visual-slices > 1 needs --precision float (the fixed-point MAIF runs unsliced)");
     MaifRuntimeParameters p;
     p.dt = static_cast<float>(o.dt_s);
@@ -104,8 +104,10 @@ class MaifController final : public LoopController, public MentalSimulation {
     p.visual_slices = o.maif.visual_slices;
     if (o.maif.precision == "q16") {
       p.precision = MaifPrecision::q16;
+    } else if (o.maif.precision == "q8") {
+      p.precision = MaifPrecision::q8;
     } else if (o.maif.precision != "float") {
-      throw std::invalid_argument("--precision must be float or q16");
+      throw std::invalid_argument("--precision must be float, q16 or q8");
     }
     for (std::size_t i = 0; i < kJoints; ++i) p.tau_max[i] = static_cast<float>(arm.joints[i].effort * o.tau_max_scale);
     runtime_ = std::make_unique<MaifRuntime>(p);

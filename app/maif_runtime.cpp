@@ -25,6 +25,15 @@ static_assert(Model::joint_count == kMaifJoints);
 using Q = kernel::Q15_16;
 // Whether the compiled-in model carries its int16 decoders (maif-codegen --quantize int16).
 inline constexpr bool kModelQuantized = kernel::QuantizedMaifModel<Model>;
+// Its int8 form (maif-codegen --quantize int16,int8: struct <model>_q8, the same header), if built.
+#if defined(MAIF_MODEL_Q8_TYPE)
+using Model8 = MAIF_MODEL_Q8_TYPE;
+inline constexpr bool kModel8 = kernel::QuantizedMaifModel<Model8>;
+static_assert(!kModel8 || Model8::quantized_weight_bits == 8);
+#else
+using Model8 = Model;  // a placeholder type, never constructed
+inline constexpr bool kModel8 = false;
+#endif
 
 namespace {
 
@@ -74,8 +83,25 @@ struct FixedBundle<M, true> {
 
 struct MaifRuntime::Impl {
   std::unique_ptr<FloatBundle> f;
-  std::unique_ptr<FixedBundle<Model>> q;
+  std::unique_ptr<FixedBundle<Model>> q;    // q16: int16 decoders
+  std::unique_ptr<FixedBundle<Model8>> q8;  // q8: int8 decoders, the same Q15.16 law
 };
+
+namespace {
+// Calls fn(bundle) with the fixed-point bundle that exists (q16 or q8); nothing when float runs.
+template <class Fn>
+void visit_fixed(MaifRuntime::Impl& impl, Fn&& fn) {
+  if constexpr (kModelQuantized) {
+    if (impl.q) {
+      fn(*impl.q);
+      return;
+    }
+  }
+  if constexpr (kModel8) {
+    if (impl.q8) fn(*impl.q8);
+  }
+}
+}  // namespace
 
 namespace {
 MaifStepResult to_result(const typename Kernel::Output& o) {
@@ -161,6 +187,31 @@ kernel::MaifGoal<Q, kMaifJoints> fixed_goal(const float* q_goal, const Q* goal_i
 }
 }  // namespace
 
+namespace {
+// The fixed-point kernel over model M (int16 or int8 decoders) from the float parameters, each
+// converted to its Q format once; `label` prefixes the errors.
+template <class M>
+std::unique_ptr<FixedBundle<M>> make_fixed(const MaifRuntimeParameters& in,
+                                           const kernel::JointLimits<float, kMaifJoints>& limits, const char* label) {
+  kernel::MaifParameters<float, M> p = kernel::tuned_parameters<float, M>(in.tuning, in.dt);
+  p.visual_period = in.visual_period;
+  p.visual_slices = in.visual_slices;
+  const kernel::MaifParameters<Q, M> pq = kernel::fixed_parameters<Q>(p);
+  if (const char* e = kernel::fixed_parameters_error(pq)) throw std::invalid_argument(std::string(label) + ": " + e);
+  kernel::JointLimits<Q, kMaifJoints> lq;
+  for (std::size_t i = 0; i < kMaifJoints; ++i) {
+    lq.tau_max[i] = Q(limits.tau_max[i]);
+    lq.dtau_max[i] = Q(limits.dtau_max[i]);
+  }
+  if (const char* e = kernel::limits_error(lq)) throw std::invalid_argument(std::string(label) + ": " + e);
+  auto b = std::make_unique<FixedBundle<M>>(pq, lq);
+  if (!b->kernel.constants_finite())
+    throw std::invalid_argument(std::string(label) +
+                                ": a step constant (dt z_rate k_q, dt z_rate k_v / c, dt k_a) is outside Q4.27");
+  return b;
+}
+}  // namespace
+
 MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
   kernel::MaifParameters<float, Model> p = kernel::tuned_parameters<float, Model>(in.tuning, in.dt);
   p.visual_period = in.visual_period;
@@ -177,21 +228,28 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
     impl_->f = std::make_unique<FloatBundle>(p, limits);
     return;
   }
-  if constexpr (kModelQuantized) {
-    const kernel::MaifParameters<Q, Model> pq = kernel::fixed_parameters<Q>(p);
-    if (const char* e = kernel::fixed_parameters_error(pq)) throw std::invalid_argument(std::string("q16: ") + e);
-    kernel::JointLimits<Q, kMaifJoints> lq;
-    for (std::size_t i = 0; i < kMaifJoints; ++i) {
-      lq.tau_max[i] = Q(limits.tau_max[i]);
-      lq.dtau_max[i] = Q(limits.dtau_max[i]);
+  if (in.precision == MaifPrecision::q16) {
+    if constexpr (kModelQuantized) {
+      impl_->q = make_fixed<Model>(in, limits, "q16");
+    } else {
+      throw std::invalid_argument("--precision q16 needs a model generated with maif-codegen --quantize int16");
     }
-    if (const char* e = kernel::limits_error(lq)) throw std::invalid_argument(std::string("q16: ") + e);
-    impl_->q = std::make_unique<FixedBundle<Model>>(pq, lq);
-    if (!impl_->q->kernel.constants_finite())
-      throw std::invalid_argument("q16: a step constant (dt z_rate k_q, dt z_rate k_v / c, dt k_a) is outside Q4.27");
   } else {
-    throw std::invalid_argument("--precision q16 needs a model generated with maif-codegen --quantize int16");
+    if constexpr (kModel8) {
+      impl_->q8 = make_fixed<Model8>(in, limits, "q8");
+    } else {
+      throw std::invalid_argument("--precision q8 needs a model generated with maif-codegen --quantize int16,int8");
+    }
   }
+}
+
+bool MaifRuntime::supports(MaifPrecision precision) {
+  switch (precision) {
+    case MaifPrecision::float32: return true;
+    case MaifPrecision::q16: return kModelQuantized;
+    case MaifPrecision::q8: return kModel8;
+  }
+  return false;
 }
 
 MaifModelInfo MaifRuntime::model() {
@@ -227,11 +285,11 @@ void MaifRuntime::reset(const float* z0, const float* q, const float* qdot) {
     impl_->f->kernel.reset(impl_->f->state, z0, sensors(q, qdot));
     return;
   }
-  if constexpr (kModelQuantized) {
+  visit_fixed(*impl_, [&](auto& b) {
     std::vector<Q> z(Model::latent_size);
     for (std::size_t i = 0; i < z.size(); ++i) z[i] = Q(z0[i]);
-    impl_->q->kernel.reset(impl_->q->state, z.data(), fixed_sensors(q, qdot));
-  }
+    b.kernel.reset(b.state, z.data(), fixed_sensors(q, qdot));
+  });
 }
 
 void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image, int iterations) {
@@ -239,10 +297,9 @@ void MaifRuntime::warm_up(const float* q, const float* qdot, const float* image,
     impl_->f->kernel.warm_up(impl_->f->state, impl_->f->workspace, sensors(q, qdot), image, iterations);
     return;
   }
-  if constexpr (kModelQuantized) {
-    auto& b = *impl_->q;
+  visit_fixed(*impl_, [&](auto& b) {
     b.kernel.warm_up(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image), iterations);
-  }
+  });
 }
 
 MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float* image, const float* q_goal,
@@ -252,12 +309,12 @@ MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float*
     return to_result(impl_->f->kernel.step(impl_->f->state, impl_->f->workspace, sensors(q, qdot), image,
                                            goal(q_goal, goal_image), new_frame));
   }
-  if constexpr (kModelQuantized) {
-    auto& b = *impl_->q;
-    return fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image),
-                                      fixed_goal(q_goal, fixed_image(goal_image, b.goal_image)), new_frame));
-  }
-  return {};
+  MaifStepResult r;
+  visit_fixed(*impl_, [&](auto& b) {
+    r = fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image),
+                                   fixed_goal(q_goal, fixed_image(goal_image, b.goal_image)), new_frame));
+  });
+  return r;
 }
 
 MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image) {
@@ -266,22 +323,22 @@ MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image
     impl_->f->sequence_images(no_image, goal_image);
     return to_result(impl_->f->kernel.imagine(impl_->f->state, impl_->f->workspace, goal(q_goal, goal_image)));
   }
-  if constexpr (kModelQuantized) {
-    auto& b = *impl_->q;
-    return fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, fixed_image(goal_image, b.goal_image))));
-  }
-  return {};
+  MaifStepResult r;
+  visit_fixed(*impl_, [&](auto& b) {
+    r = fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, fixed_image(goal_image, b.goal_image))));
+  });
+  return r;
 }
 
 const float* MaifRuntime::predicted_image() const {
   if (impl_->f) return impl_->f->workspace.visual.output();
-  if constexpr (kModelQuantized) {
-    auto& b = *impl_->q;
+  const float* predicted = nullptr;
+  visit_fixed(*impl_, [&](auto& b) {
     for (std::size_t p = 0; p < b.predicted.size(); ++p)
       b.predicted[p] = static_cast<float>(std::ldexp(static_cast<double>(b.workspace.visual.output()[p]), -Q::fraction_bits));
-    return b.predicted.data();
-  }
-  return nullptr;
+    predicted = b.predicted.data();
+  });
+  return predicted;
 }
 
 double MaifRuntime::latent_max_abs() const {
@@ -290,9 +347,9 @@ double MaifRuntime::latent_max_abs() const {
     for (const auto& z : impl_->f->state.z) m = std::max(m, std::abs(static_cast<double>(z)));
     return m;
   }
-  if constexpr (kModelQuantized) {
-    for (const auto& z : impl_->q->state.z) m = std::max(m, std::abs(static_cast<double>(z)));
-  }
+  visit_fixed(*impl_, [&](auto& b) {
+    for (const auto& z : b.state.z) m = std::max(m, std::abs(static_cast<double>(z)));
+  });
   return m;
 }
 
@@ -303,6 +360,7 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters&) {
   throw std::runtime_error("controller 'maif' needs data/weights/mvae128.safetensors at build time");
 }
 MaifModelInfo MaifRuntime::model() { return {}; }
+bool MaifRuntime::supports(MaifPrecision) { return false; }
 MaifEncoders MaifRuntime::encoders() { return {}; }
 void MaifRuntime::reset(const float*, const float*, const float*) {}
 void MaifRuntime::warm_up(const float*, const float*, const float*, int) {}

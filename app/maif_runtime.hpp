@@ -43,9 +43,9 @@ struct MaifEncoders {
 };
 
 // The kernel's arithmetic: float (Maif<float>), or the fixed-point step (Maif<Q15_16> with the
-// model's int16 decoders, kernel/maif_fixed.hpp; the floats crossing this interface are converted to
-// and from the Q formats, each rounded to nearest once).
-enum class MaifPrecision { float32, q16 };
+// model's int16 decoders, q16, or its int8 ones, q8; kernel/maif_fixed.hpp; the floats crossing this
+// interface are converted to and from the Q formats, each rounded to nearest once).
+enum class MaifPrecision { float32, q16, q8 };
 
 struct MaifRuntimeParameters {
   MaifPrecision precision = MaifPrecision::float32;
@@ -74,6 +74,8 @@ class MaifRuntime {
   MaifRuntime& operator=(const MaifRuntime&) = delete;
 
   static MaifModelInfo model();
+  // Whether `precision` can run with the compiled-in model (float always; q16 / q8 need its integer forms).
+  static bool supports(MaifPrecision precision);
   static MaifEncoders encoders();
 
   // z = z0 (latent_size values, the start-up estimate), mu' = qdot, mu'' = 0, u = 0.
@@ -89,8 +91,10 @@ class MaifRuntime {
   // max_i |z_i| of the latent belief now (the soak's boundedness check).
   double latent_max_abs() const;
 
+ public:
+  struct Impl;  // public only so that maif_runtime.cpp's helpers can name it
+
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

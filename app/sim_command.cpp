@@ -389,8 +389,9 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--maif-warm-up", flags->maif.warm_up, "MAIF start-up iterations without action (the paper: 300)")
       ->capture_default_str();
   sim->add_option("--precision", flags->maif.precision,
-                  "MAIF arithmetic: float, or q16 (the step in integers: int16 decoders, Q15.16 law)")
-      ->check(CLI::IsMember({"float", "q16"}))
+                  "MAIF arithmetic: float, q16 (the step in integers: int16 decoders, Q15.16 law) or q8 "
+                  "(int8 decoders, the same law)")
+      ->check(CLI::IsMember({"float", "q16", "q8"}))
       ->capture_default_str();
   sim->add_option("--plots", flags->plots, "Write the figures (PNG + SVG, gnuplot): on|off")->capture_default_str();
   sim->callback([flags, sim] {

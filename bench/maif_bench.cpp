@@ -9,6 +9,7 @@
 //     camera in the 1 kHz loop); the reference path on fewer steps, to show what the fast path gains;
 //   - MAIF in fixed point (maif_fixed.hpp: the Q15.16 law, mvae128's int16 decoders), fast and
 //     reference integer paths, when the model header carries integer weights (maif-codegen --quantize);
+//     with the trained model also its int8 decoders (mvae128_q8), fast path;
 //   - MAIF, the paper's architecture, fewer steps (it is ~2x the work);
 //   - PAIF and BPC (float), same loop;
 //   - if libtorch was found at configure time: both decoders of each architecture in libtorch
@@ -69,6 +70,8 @@
 #ifdef MAIF_BENCH_TRAINED_MVAE128
 #include "maif/model/mvae128.hpp"
 using MvaeModel = maif::model::mvae128;
+using MvaeModel8 = maif::model::mvae128_q8;  // its int8 form (maif-codegen --quantize int16,int8)
+#define MAIF_BENCH_HAVE_INT8 1
 #else
 #include "maif/model/mvae128_random.hpp"
 using MvaeModel = maif::model::mvae128_random;
@@ -360,7 +363,8 @@ int main(int argc, char** argv) {
   app.add_option("--json", json_path, "write the results as JSON to this file")->required();
   app.add_option("--steps", steps, "timed steps for MAIF mvae128 (fast path), PAIF and BPC")->check(CLI::Range(100, 100000000));
   app.add_option("--paper-steps", paper_steps, "timed steps for MAIF with the paper's architecture")->check(CLI::Range(10, 100000000));
-  app.add_option("--q16-steps", q16_steps, "timed steps for the fixed-point MAIF (Q15.16, int16 decoders; fast path)")
+  app.add_option("--q16-steps", q16_steps,
+                 "timed steps for the fixed-point MAIF (Q15.16; int16 and, with the trained model, int8 decoders; fast path)")
       ->check(CLI::Range(10, 100000000));
   app.add_option("--reference-steps", reference_steps, "timed steps for the reference path")->check(CLI::Range(10, 100000000));
   app.add_option("--torch-steps", torch_steps, "timed calls for libtorch mvae128 (builds with libtorch only)")
@@ -440,7 +444,7 @@ int main(int argc, char** argv) {
   add("maif", std::string(Mv::name), "reference", 1, mv_macs,
       time_maif<float, Mv, DecoderPath::reference>(reference_steps, 1, checksum, cpu_samples, faults));
   // The fixed-point step (Q15.16 law, int16 decoders) where the model carries integer weights.
-  [[maybe_unused]] std::size_t maif_q16_row = 0;
+  [[maybe_unused]] std::size_t maif_q16_row = 0, maif_q8_row = 0;
   if constexpr (QuantizedMaifModel<Mv>) {
     maif_q16_row = rows.size();
     add("maif-q16", std::string(Mv::name), "int16 fast", 1, mv_macs,
@@ -449,6 +453,13 @@ int main(int argc, char** argv) {
         time_maif<Q15_16, Mv, DecoderPath::fast>(q16_steps, 10, checksum, cpu_samples, faults));
     add("maif-q16", std::string(Mv::name), "int16 ref", 1, mv_macs,
         time_maif<Q15_16, Mv, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples, faults));
+#ifdef MAIF_BENCH_HAVE_INT8
+    maif_q8_row = rows.size();
+    add("maif-q8", std::string(Mv::name), "int8 fast", 1, mv_macs,
+        time_maif<Q15_16, MvaeModel8, DecoderPath::fast>(q16_steps, 1, checksum, cpu_samples, faults));
+    add("maif-q8", std::string(Mv::name), "int8 fast", 10, mv_macs,
+        time_maif<Q15_16, MvaeModel8, DecoderPath::fast>(q16_steps, 10, checksum, cpu_samples, faults));
+#endif
   } else {
     (void)q16_steps;
   }
@@ -541,6 +552,11 @@ int main(int argc, char** argv) {
     const Row& q = rows[maif_q16_row];
     std::printf("fixed point (issue 13, thread CPU): the int16 MAIF step is %.2fx faster than float's fast path at p50 "
                 "(target >= 1.5x), %.2fx at p99.9.\n", f.cpu.p50 / q.cpu.p50, f.cpu.p999 / q.cpu.p999);
+#ifdef MAIF_BENCH_HAVE_INT8
+    const Row& q8 = rows[maif_q8_row];
+    std::printf("fixed point, int8 decoders: %.2fx float's fast path at p50, %.2fx at p99.9 (reported; no target).\n",
+                f.cpu.p50 / q8.cpu.p50, f.cpu.p999 / q8.cpu.p999);
+#endif
   }
   std::uint64_t all_faults = 0;
   for (const Row& r : rows) all_faults += r.faults;

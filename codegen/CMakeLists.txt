@@ -42,9 +42,10 @@ maif_random_model(TARGET maif_model_paper_random NAME paper_random ARCHITECTURE 
 # sanitizer/fuzzer tree: none of its suites needs it, and its 10 MB generated source compiled with
 # ASan instrumentation was the largest single cost of that tree.
 if(EXISTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors AND NOT MAIF_SANITIZE AND NOT MAIF_FUZZ)
-  # With its int16 form (maif-codegen --quantize int16) for `maif sim --precision q16`: the float arrays
-  # are the same, so the float kernel and its golden trace do not change.
-  maif_generate_model(TARGET maif_model_mvae128 NAME mvae128 QUANTIZE int16
+  # With its int16 form (maif-codegen --quantize int16) for `maif sim --precision q16` and its int8 form
+  # (struct mvae128_q8, same header) for `--precision q8`: the float arrays are the same, so the float
+  # kernel and its golden trace do not change.
+  maif_generate_model(TARGET maif_model_mvae128 NAME mvae128 QUANTIZE int16,int8
                       WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
   maif_add_c_model(TARGET maif_c_mvae128 MODEL maif_model_mvae128 NAME mvae128)
 endif()

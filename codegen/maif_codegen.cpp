@@ -1,4 +1,4 @@
-// maif-codegen --weights W.safetensors --out DIR [--name IDENT] [--quantize int16|int8]
+// maif-codegen --weights W.safetensors --out DIR [--name IDENT] [--quantize int16|int8[,int8|int16]]
 //
 // Turns a trained MVAE into the whole model the MAIF controller runs, as C++ with the weights baked in
 // as read-only arrays (TFLite Micro's split): DIR/IDENT.hpp declares it, DIR/IDENT.cpp defines the
@@ -28,8 +28,12 @@
 // layer qweight[] (int16_t or int8_t, PyTorch layout), weight_shift[] (a power-of-two scale per output
 // channel), qbias[] with bias_fraction_bits, and for the model the pixel variances and their square
 // roots in Q1.30 (sigma_v_q30, sigma_v_sqrt_q30). The float arrays stay, so the model is still the
-// float kernel's (and the encoders, which run at start-up only, stay float).
+// float kernel's (and the encoders, which run at start-up only, stay float). A second width in the
+// list (--quantize int16,int8) adds struct IDENT_q8 (or IDENT_q16): derived from IDENT, it redeclares
+// only the decoder layers' integer members, so one header and one object file carry both integer
+// forms and the float arrays once.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -195,6 +199,38 @@ void emit_network(std::ostream& h, std::ostream& c, const Input& in, const Netwo
   h << ">;\n\n";
 }
 
+// A further integer form of the same model (--quantize int16,int8: the second and later entries):
+// struct IDENT_qB derives from IDENT, so the float arrays, encoders, statistics and pixel tables are
+// IDENT's (defined once), and redeclares only each decoder layer's integer members and the tuples.
+// The kernel sees a complete QuantizedMaifModel whose decoders carry B-bit weights.
+void emit_variant(std::ostream& h, std::ostream& c, const Input& in, const std::string& ident, int bits) {
+  const Architecture& a = in.model.model.arch;
+  const std::string variant = ident + "_q" + std::to_string(bits);
+  h << "// The same model with int" << bits << " decoder weights (maif-codegen --quantize ..., int" << bits
+    << "): everything but\n"
+    << "// the decoders' integer members is " << ident << "'s.\n"
+    << "struct " << variant << " : " << ident << " {\n"
+    << "  static constexpr std::string_view name = \"" << variant << "\";\n"
+    << "  static constexpr int quantized_weight_bits = " << bits << ";\n\n";
+  for (const auto& [net, alias] : {std::pair{&a.visual_decoder, "visual_decoder"}, std::pair{&a.proprio_decoder, "proprio_decoder"}}) {
+    std::vector<std::string> layer_structs;
+    for (std::size_t i = 0; i < net->count; ++i) {
+      const LayerDesc& l = (*net)[i];
+      const std::string id = std::string(net->name) + "_" + std::to_string(i);
+      layer_structs.push_back(id);
+      h << "  struct " << id << " : " << ident << "::" << id << " {\n";
+      if (l.has_parameters())
+        emit_quantized(h, c, l, in.file.tensors.at(weight_name(*net, i)).values,
+                       in.file.tensors.at(bias_name(*net, i)).values, variant + "::" + id + "::", bits);
+      h << "  };\n";
+    }
+    h << "  using " << alias << " = std::tuple<";
+    for (std::size_t i = 0; i < layer_structs.size(); ++i) h << (i ? ", " : "") << layer_structs[i];
+    h << ">;\n";
+  }
+  h << "};\n\n";
+}
+
 std::string small_array(const std::vector<float>& values) {
   std::string s = "{";
   for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + hex_float(values[i]);
@@ -205,7 +241,9 @@ struct Generated {
   std::string header, source;
 };
 
-Generated generate(const Input& in, const std::string& ident, const std::string& source_name, int quantize_bits) {
+Generated generate(const Input& in, const std::string& ident, const std::string& source_name,
+                   const std::vector<int>& quantize) {
+  const int quantize_bits = quantize.empty() ? 0 : quantize.front();
   const Architecture& a = in.model.model.arch;
   const Normalisation& s = in.model.normalisation;
   const std::string arch_name(a.name);
@@ -283,7 +321,9 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
   emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true, quantize_bits);
   emit_network(h, c, in, a.visual_encoder, ident, "visual_encoder", false);
   emit_network(h, c, in, a.proprio_encoder, ident, "proprio_encoder", false);
-  h << "};\n\n}  // namespace maif::model\n";
+  h << "};\n\n";
+  for (std::size_t v = 1; v < quantize.size(); ++v) emit_variant(h, c, in, ident, quantize[v]);
+  h << "}  // namespace maif::model\n";
   c << "}  // namespace maif::model\n";
   return {h.str(), c.str()};
 }
@@ -318,8 +358,11 @@ int main(int argc, char** argv) {
   app.add_option("--weights", weights, "model file (.safetensors) written by maif train")->required();
   app.add_option("--out", out_dir, "output directory (the header is DIR/NAME.hpp)")->required();
   app.add_option("--name", ident, "C++ name of the model struct (default: the architecture name)");
-  std::string quantize;
-  app.add_option("--quantize", quantize, "also emit integer decoder weights (int16 or int8; quantize.hpp)")
+  std::vector<std::string> quantize;
+  app.add_option("--quantize", quantize,
+                 "also emit integer decoder weights (int16 or int8; quantize.hpp); a list (int16,int8) adds "
+                 "each further width as a derived model IDENT_q8 / IDENT_q16")
+      ->delimiter(',')
       ->check(CLI::IsMember({"int16", "int8"}));
   CLI11_PARSE(app, argc, argv);
   try {
@@ -329,7 +372,15 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "maif-codegen: --name '%s' is not a C++ identifier\n", ident.c_str());
       return 1;
     }
-    const int quantize_bits = quantize == "int16" ? 16 : quantize == "int8" ? 8 : 0;
+    std::vector<int> quantize_bits;
+    for (const std::string& q : quantize) {
+      const int bits = q == "int16" ? 16 : 8;
+      if (std::find(quantize_bits.begin(), quantize_bits.end(), bits) != quantize_bits.end()) {
+        std::fprintf(stderr, "maif-codegen: --quantize lists %s twice\n", q.c_str());
+        return 1;
+      }
+      quantize_bits.push_back(bits);
+    }
     const Generated g = generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits);
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);

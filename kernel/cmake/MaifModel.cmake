@@ -6,12 +6,13 @@
 #   MAIF_C_TARGET          the C interface's core library (maif_c / maif::c)
 #   MAIF_C_ABI_SOURCE_DIR  the directory holding maif_c_model.cpp and c_abi_common.hpp
 
-# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors [QUANTIZE int16|int8])
+# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors [QUANTIZE int16|int8|int16,int8])
 # Regenerates <build>/generated/<ident>/maif/model/<ident>.{hpp,cpp} whenever the weights file or
 # maif-codegen changes, and defines the library `target`: the model's one object file (the .cpp holds
 # every weight) plus the include path through which a consumer includes "maif/model/<ident>.hpp"
 # (struct maif::model::<ident>, the MAIF kernel's Model argument). Link it; never compile the .cpp twice.
-# QUANTIZE adds the integer decoder weights of the fixed-point MAIF (maif-codegen --quantize).
+# QUANTIZE adds the integer decoder weights of the fixed-point MAIF (maif-codegen --quantize); a second
+# width (int16,int8) adds the derived struct <ident>_q8 with the other integer weights, same header.
 function(maif_generate_model)
   cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS;QUANTIZE" "" ${ARGN})
   if(NOT M_TARGET OR NOT M_NAME OR NOT M_WEIGHTS)

@@ -123,6 +123,28 @@ TEST_CASE("MAIF with the visual pathway sliced over 100 steps reaches the five g
   CHECK(s["max_abs_tau_nm"].get<double>() <= 87.0 + 1e-6);
 }
 
+// The fixed-point step on the plant (kernel/maif_fixed.hpp, the Q15.16 law): with the shipped model's
+// int16 decoders (q16) and its int8 ones (q8) the paper's first goal is reached within 1 cm in 4 s,
+// without a fault (the whole sequence and 100 random goals: README, "Fixed point").
+TEST_CASE("fixed-point MAIF (q16, q8) reaches the paper's first goal within 1 cm") {
+  for (const char* precision : {"q16", "q8"}) {
+    CAPTURE(precision);
+    const auto s = maif::test::run_sim(std::string("maif_fixed_") + precision,
+                                       std::string("--controller maif --task goal --q-goal 1,0.5,0,-2,0,2.5,0 "
+                                                   "--duration 4 --plots off --precision ") + precision);
+    REQUIRE(s["goals"].size() == 1);
+    CHECK(s["goals"][0]["ee_error_final_m"].get<double>() < 0.01);
+    CHECK(s["faults"] == 0);
+    CHECK(s["nan_steps"] == 0);
+    CHECK(s["config"]["precision"] == precision);
+  }
+  const auto r = run_maif("sim --controller maif --duration 0.01 --plots off --precision q4 --out " +
+                          maif::test::scratch_dir("maif_precision_err").string());
+  CHECK(r.exit_code != 0);
+  CHECK(r.exit_code < 128);
+  CHECK(r.err.find("--precision") != std::string::npos);
+}
+
 TEST_CASE("--maif-visual-slices: bad values give a one-line error and a non-zero exit") {
   const auto check = [](const std::string& args, const std::string& fragment) {
     CAPTURE(args);
@@ -140,4 +162,5 @@ TEST_CASE("--maif-visual-slices: bad values give a one-line error and a non-zero
   check("--maif-visual-period 10 --maif-visual-slices 20", "must be <= --maif-visual-period (10)");
   check("--maif-visual-period 100 --maif-visual-slices 50 --maif-k-a-v 1", "k_a_v");
   check("--maif-visual-period 100 --maif-visual-slices 50 --precision q16", "--precision float");
+  check("--maif-visual-period 100 --maif-visual-slices 50 --precision q8", "--precision float");
 }

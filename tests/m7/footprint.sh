@@ -36,13 +36,19 @@ arm-none-eabi-nm -S -C --radix=d "$work/weights.o" | awk -v name="$name" '
   NF >= 4 { size = ($2 + 0); sym = $4;
     enc = sym ~ /::enc_/;
     if (enc) { encoders += size; next }
-    if (sym ~ /::qweight$|::qbias$|::weight_shift$|_q30$|::qforward|::qvjp/) { q += size; next }
+    if (sym ~ /_q30$/) { q30 += size; next }
+    if (sym ~ /_q8::/ && sym ~ /::qweight$|::qbias$|::weight_shift$/) { q8 += size; next }
+    if (sym ~ /::qweight$|::qbias$|::weight_shift$|::qforward|::qvjp/) { q += size; next }
     if (sym ~ /::forward_weights$|::vjp_weights$/) { packed += size; next }
     if (sym ~ /::weight$|::bias$/) { if (sym ~ /dec_v_0::|dec_q_/ || sym ~ /::bias$/) fc += size; else convt += size; next }
     if (sym ~ /sigma_v/) { sigma += size; next }
     other += size }
   END {
-    printf "%s weights (KB): FC weights+biases %.1f, conv-t PyTorch layout %.1f, conv-t packed (2 layouts) %.1f, sigma_v tables %.1f, int16 arrays %.1f, encoders %.1f, other %.1f\n",
-      name, fc/1024, convt/1024, packed/1024, sigma/1024, q/1024, encoders/1024, other/1024 }'
+    printf "%s weights (KB): FC weights+biases %.1f, conv-t PyTorch layout %.1f, conv-t packed (2 layouts) %.1f, sigma_v tables %.1f, encoders %.1f, other %.1f\n",
+      name, fc/1024, convt/1024, packed/1024, sigma/1024, encoders/1024, other/1024
+    if (q + q30 > 0)
+      printf "%s integer path arrays (KB): int16 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q/1024, q30/1024, (q + q30)/1024
+    if (q8 > 0)
+      printf "%s_q8 integer path arrays (KB): int8 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q8/1024, q30/1024, (q8 + q30)/1024 }'
 arm-none-eabi-size "$work/kernel.o" | awk -v name="$name" 'NR == 2 { printf "%s float MAIF kernel code (C interface, fast path + sliced + encoders): text %.1f KB, data %d B, bss %d B\n", name, $1/1024, $2, $3 }'
 arm-none-eabi-nm -S --radix=d "$work/ram.o" | awk -v name="$name" '$4 ~ /maif_ram_/ { printf "%s RAM %s: %d B (%.1f KB)\n", name, substr($4, 10), ($2 + 0), ($2 + 0)/1024 }'

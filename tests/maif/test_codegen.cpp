@@ -167,3 +167,30 @@ TEST_CASE("maif-codegen: a missing file and a bad --name are one-line errors") {
   CHECK(r.status != 0);
   CHECK(r.stderr_text.find("not a C++ identifier") != std::string::npos);
 }
+
+TEST_CASE("maif-codegen --quantize int16,int8: one header with both integer forms, the int8 one derived") {
+  fs::create_directories(scratch);
+  const std::string fixture = std::string(MAIF_SOURCE_DIR) + "/data/golden/fixture32.safetensors";
+  for (const char* dir : {"both_a", "both_b"}) {
+    fs::remove_all(scratch / dir);
+    REQUIRE(codegen(fixture, scratch / dir, "--quantize int16,int8").status == 0);
+  }
+  const std::string header = read_text(scratch / "both_a" / "fixture32.hpp");
+  CHECK(header == read_text(scratch / "both_b" / "fixture32.hpp"));
+  CHECK(read_text(scratch / "both_a" / "fixture32.cpp") == read_text(scratch / "both_b" / "fixture32.cpp"));
+  CHECK(header.find("struct fixture32 {") != std::string::npos);
+  CHECK(header.find("struct fixture32_q8 : fixture32 {") != std::string::npos);
+  CHECK(header.find("static const std::int8_t qweight") != std::string::npos);
+  CHECK(header.find("static const std::int16_t qweight") != std::string::npos);
+  // The derived struct redeclares integer members only: the float arrays appear once per layer.
+  CHECK(header.find("struct dec_v_0 : fixture32::dec_v_0 {") != std::string::npos);
+
+  Run r = codegen(fixture, scratch / "twice", "--quantize int8,int8");
+  CHECK(r.status != 0);
+  CHECK(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n') == 1);
+  CHECK(r.stderr_text.find("twice") != std::string::npos);
+  CHECK_FALSE(fs::exists(scratch / "twice" / "fixture32.hpp"));
+  r = codegen(fixture, scratch / "int4", "--quantize int4");
+  CHECK(r.status != 0);
+  CHECK_FALSE(fs::exists(scratch / "int4" / "fixture32.hpp"));
+}
