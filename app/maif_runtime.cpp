@@ -334,6 +334,8 @@ const float* MaifRuntime::predicted_image() const {
   if (impl_->f) return impl_->f->workspace.visual.output();
   const float* predicted = nullptr;
   visit_fixed(*impl_, [&](auto& b) {
+    // The integer workspace holds the last VJP's cotangent, not g_v(z): decode the current belief.
+    if (!b.kernel.decode_image(b.state, b.workspace)) return;
     for (std::size_t p = 0; p < b.predicted.size(); ++p)
       b.predicted[p] = static_cast<float>(std::ldexp(static_cast<double>(b.workspace.visual.output()[p]), -Q::fraction_bits));
     predicted = b.predicted.data();

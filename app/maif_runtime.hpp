@@ -86,7 +86,8 @@ class MaifRuntime {
                       const float* goal_image, bool new_frame);
   MaifStepResult imagine(const float* q_goal, const float* goal_image);
   // g_v(z) of the last visual step (image_size values in the kernel's workspace, valid until the next
-  // call): read it when it is needed, no copy is made per step.
+  // call): read it when it is needed, no copy is made per step. Fixed point: g_v(z) of the current
+  // belief, decoded on this call (its workspace keeps no prediction past the step); nullptr on overflow.
   const float* predicted_image() const;
   // max_i |z_i| of the latent belief now (the soak's boundedness check).
   double latent_max_abs() const;

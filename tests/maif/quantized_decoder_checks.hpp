@@ -147,6 +147,49 @@ void check_layer(const char* name, std::size_t index, const std::int32_t* x, std
               fwd.worst_ratio, vjp.max, vjp.rms(), vjp.worst_ratio);
 }
 
+// The decoder as the textbook chain of its layers, every output kept: y[i] = layer i's output at z.
+struct NaiveChain {
+  std::vector<std::vector<std::int32_t>> y;
+  bool ok = true;
+};
+template <class Layers>
+NaiveChain naive_chain(const std::vector<std::int32_t>& z) {
+  using Shape = DecoderShape<Layers>;
+  NaiveChain c;
+  c.y.resize(Shape::count);
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (
+        [&] {
+          using L = typename Shape::template layer<I>;
+          c.y[I].resize(L::desc.out.size());
+          c.ok = quantized_layer_forward<L, I == 0 ? FZ : FA, FA>(I == 0 ? z.data() : c.y[I > 0 ? I - 1 : 0].data(),
+                                                                  c.y[I].data()) && c.ok;
+        }(),
+        ...);
+  }(std::make_index_sequence<Shape::count>{});
+  return c;
+}
+
+// dz of the textbook chain for output cotangent dy: each layer's VJP applies its own act' from its kept
+// output (OwnActivation) and writes a plain input cotangent into a fresh buffer.
+template <class Layers>
+std::vector<std::int32_t> naive_chain_vjp(const NaiveChain& c, std::vector<std::int32_t> dy, bool& ok) {
+  using Shape = DecoderShape<Layers>;
+  ok = true;
+  [&]<std::size_t... R>(std::index_sequence<R...>) {
+    (
+        [&] {
+          constexpr std::size_t I = Shape::count - 1 - R;
+          using L = typename Shape::template layer<I>;
+          std::vector<std::int32_t> dx(L::desc.in.size());
+          ok = quantized_layer_vjp<L>(c.y[I].data(), dy.data(), dx.data()) && ok;
+          dy = std::move(dx);
+        }(),
+        ...);
+  }(std::make_index_sequence<Shape::count>{});
+  return dy;
+}
+
 // Runs the quantised decoder at a random z, checks every layer on its own input, and compares the
 // whole decoder with the float kernel.
 template <class Layers>
@@ -161,9 +204,12 @@ void check_decoder(const char* name, std::uint64_t seed) {
   }
   static QuantizedDecoderWorkspace<Layers> ws;
   REQUIRE(quantized_decoder_forward<FZ, FA>(z.data(), ws));
+  // Every layer on its own input: the chain's outputs (naive_chain keeps them all, the workspace does not).
+  const NaiveChain chain = naive_chain<Layers>(z);
+  REQUIRE(chain.ok);
   [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (check_layer<typename Shape::template layer<I>, I == 0 ? FZ : FA>(
-         name, I, I == 0 ? z.data() : ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0], rng),
+    (check_layer<typename Shape::template layer<I>, I == 0 ? FZ : FA>(name, I, I == 0 ? z.data() : chain.y[I - 1].data(),
+                                                                    rng),
      ...);
   }(std::make_index_sequence<Shape::count>{});
 

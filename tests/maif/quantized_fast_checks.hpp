@@ -5,6 +5,7 @@
 // and cotangents. Same output words, same markers, same return values.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <tuple>
@@ -75,7 +76,13 @@ void check_fast_decoder(std::uint64_t seed) {
     const bool ok_fast = quantized_decoder_forward<FZ, FA, DecoderPath::fast>(z.data(), fast);
     CHECK(ok_ref);
     CHECK(ok_ref == ok_fast);
-    CHECK(ref.values == fast.values);
+    CHECK(ref.buffer0 == fast.buffer0);
+    CHECK(ref.buffer1 == fast.buffer1);
+    CHECK(ref.relu_bits == fast.relu_bits);
+    // The two-buffer schedule (quantized_decoder.hpp) against the textbook chain that keeps every output.
+    const NaiveChain chain = naive_chain<Layers>(z);
+    CHECK(chain.ok == ok_ref);
+    CHECK(std::equal(chain.y.back().begin(), chain.y.back().end(), ref.output()));
     const auto c = random_raw(rng, Shape::output_size, 1 << (FC - 1));
     std::copy(c.begin(), c.end(), ref.output_cotangent());
     std::copy(c.begin(), c.end(), fast.output_cotangent());
@@ -85,6 +92,9 @@ void check_fast_decoder(std::uint64_t seed) {
     CHECK(vjp_ref);
     CHECK(vjp_ref == vjp_fast);
     CHECK(dz_ref == dz_fast);
+    bool naive_ok = false;
+    CHECK(naive_chain_vjp<Layers>(chain, c, naive_ok) == dz_ref);
+    CHECK(naive_ok == vjp_ref);
     std::size_t nonzero = 0;
     for (auto d : dz_ref) nonzero += d != 0;
     CHECK(nonzero > Shape::input_size / 4);  // a cotangent that reached z, not an all-zero comparison

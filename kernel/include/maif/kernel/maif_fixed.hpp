@@ -22,7 +22,9 @@
 // Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error), the
 // time-sliced visual pathway (visual_slices > 1, refused likewise: its integer units are not written) and the
 // start-up encoders (the caller computes z0 on the host or in float and passes it as T).
-// Output::predicted_image is nullptr (the workspace holds raw words); predicted_pixel() reads one.
+// Output::predicted_image is nullptr: the integer workspace writes the image cotangent over g_v(z)
+// (quantized_decoder.hpp, which keeps two buffers instead of every layer's output); decode_image()
+// forms g_v(z) of the current belief on demand and predicted_pixel() reads it.
 // An overflow anywhere (a decoder sum, a Q-format operation) is the overflow marker, which the
 // safety stage reads as non-finite: the step is not committed and the last safe torque is held.
 #include <array>
@@ -212,7 +214,10 @@ class Maif<Fixed<S, F>, Model, Path> {
     return mu;
   }
 
-  // Pixel p of g_v(z) from the last visual step.
+  // g_v(z) of the current belief into the workspace (one visual forward pass; false if it overflowed),
+  // for callers that show or log the prediction: read it with predicted_pixel() before the next step.
+  bool decode_image(const State& state, Workspace& ws) const { return forward(state, ws.visual); }
+  // Pixel p of g_v(z) after decode_image() (a step's VJP writes its cotangent over it).
   static T predicted_pixel(const Workspace& ws, std::size_t p) { return T::from_raw(ws.visual.output()[p]); }
 
   constexpr const Parameters& parameters() const { return parameters_; }
@@ -269,7 +274,7 @@ class Maif<Fixed<S, F>, Model, Path> {
     for (std::size_t j = 0; j < N; ++j) mu[j] = joint(ws, j);
 
     T free_energy = T(0);
-    std::int32_t* cq = ws.proprio.output_cotangent();
+    std::int32_t* cq = ws.proprio.output_cotangent();  // over g_q, which mu has already read
     for (std::size_t j = 0; j < N; ++j) {
       T e = T(0);
       if (sensors) {
@@ -284,7 +289,7 @@ class Maif<Fixed<S, F>, Model, Path> {
 
     if (run_visual) {
       const std::int32_t* g = ws.visual.output();
-      std::int32_t* cv = ws.visual.output_cotangent();
+      std::int32_t* cv = ws.visual.output_cotangent();  // == g: pixel p's cotangent replaces g_p once read
       T sensed_sq = T(0), goal_sq = T(0), weighted_sq = T(0);
       for (std::size_t p = 0; p < image_size; ++p) {
         const PixelWeight w = pixel_weight(p);
