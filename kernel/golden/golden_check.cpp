@@ -81,53 +81,41 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   CheckResult r;
   if (timer) timer->count = 0;
   Compare compare{tolerance, 0.0f};
-  std::FILE* f = std::fopen(path, "rb");
-  if (!f) {
-    say(r, path, "cannot open the golden file");
-    return r;
-  }
-  WordReader in(f);
+  GoldenInput golden(path, r);
+  if (!golden.is_open()) return r;
+  WordReader& in = golden.in();
+  std::FILE* const f = golden.file();
   Arena arena{static_cast<unsigned char*>(arena_memory), arena_size};
-  // Every early exit below closes the file and returns r with its message set.
-  auto finish = [&]() -> CheckResult {
-    std::fclose(f);
-    return r;
-  };
-  auto truncated = [&]() -> CheckResult {
-    say(r, path, "truncated: the file ends at word %lu (format version %lu)", static_cast<unsigned long>(in.words()),
-        static_cast<unsigned long>(format_version));
-    return finish();
-  };
 
   std::uint32_t m0 = 0, m1 = 0, version = 0, kind = 0;
-  if (!in.read(m0) || !in.read(m1)) return truncated();
+  if (!in.read(m0) || !in.read(m1)) return golden.truncated();
   if (m0 != magic_0 || m1 != magic_1) {
     say(r, path, "not a maif golden file (no MAIFGOLD magic)");
-    return finish();
+    return r;
   }
-  if (!in.read(version)) return truncated();
+  if (!in.read(version)) return golden.truncated();
   if (version != format_version) {
     say(r, path, "format version %lu, this build reads version %lu: re-record it", static_cast<unsigned long>(version),
         static_cast<unsigned long>(format_version));
-    return finish();
+    return r;
   }
-  if (!in.read(kind)) return truncated();
+  if (!in.read(kind)) return golden.truncated();
   if (kind == static_cast<std::uint32_t>(Controller::paif_q16) || kind == static_cast<std::uint32_t>(Controller::bpc_q16)) {
-    std::fclose(f);  // the fixed-point traces replay through the C++ kernels (golden_fixed.hpp)
+    golden.close();  // the fixed-point traces replay through the C++ kernels (golden_fixed.hpp)
     return check_fixed_file(path, timer);
   }
   if (kind == static_cast<std::uint32_t>(Controller::maif_q16)) {
     say(r, path, "a fixed-point MAIF trace: its replay is check_maif_q16_file (golden_maif_fixed.hpp)");
-    return finish();
+    return r;
   }
   if (kind < 1 || kind > 3) {
     say(r, path, "unknown controller %lu", static_cast<unsigned long>(kind));
-    return finish();
+    return r;
   }
   char hash[hash_words * 4 + 1] = {};
-  if (!read_hash(in, hash)) return truncated();
+  if (!read_hash(in, hash)) return golden.truncated();
   std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
-  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return golden.truncated();
 
   const maif_model* model = nullptr;
   maif_model_info info{};
@@ -138,7 +126,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       const char c = hash[i];
       if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) {
         say(r, path, "the model hash is not 64 lower-case hex digits");
-        return finish();
+        return r;
       }
     }
     for (std::size_t i = 0; i < model_count && !model; ++i) {
@@ -148,30 +136,30 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     if (!model) {
       say(r, path, "recorded with model sha256 %.12s..., which this build does not link: regenerate the model or "
           "re-record", hash);
-      return finish();
+      return r;
     }
     if (image_size != info.image_height * info.image_width) {
       say(r, path, "image size %lu, the model's is %lu", static_cast<unsigned long>(image_size),
           static_cast<unsigned long>(info.image_height * info.image_width));
-      return finish();
+      return r;
     }
     // The paper's start-up is 300 iterations and the recorders use 10-20; a header asking for more than
     // max_warm_up is corrupt, and replaying it would run for hours (found by fuzz_golden).
     if (warm_up > max_warm_up) {
       say(r, path, "warm-up of %lu iterations, more than %lu", static_cast<unsigned long>(warm_up),
           static_cast<unsigned long>(max_warm_up));
-      return finish();
+      return r;
     }
   } else if (image_size != 0 || warm_up != 0) {
     say(r, path, "a %s file with images or warm-up", kind_name(kind));
-    return finish();
+    return r;
   }
 
   const std::size_t want_words = kind == 1 ? paif_param_words : kind == 2 ? bpc_param_words : maif_param_words;
   if (param_words != want_words) {
     say(r, path, "%lu parameter words, %s of format version 1 has %lu", static_cast<unsigned long>(param_words),
         kind_name(kind), static_cast<unsigned long>(want_words));
-    return finish();
+    return r;
   }
   maif_paif_params paif_params{};
   maif_bpc_params bpc_params{};
@@ -180,10 +168,10 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
   const bool params_read = kind == 1   ? read_fields(in, paif_params)
                            : kind == 2 ? read_fields(in, bpc_params)
                                        : read_fields(in, maif_params);
-  if (!params_read || !read_fields(in, limits)) return truncated();
+  if (!params_read || !read_fields(in, limits)) return golden.truncated();
 
   maif_sensors initial{};
-  if (!in.read_floats(initial.q, MAIF_JOINTS) || !in.read_floats(initial.qdot, MAIF_JOINTS)) return truncated();
+  if (!in.read_floats(initial.q, MAIF_JOINTS) || !in.read_floats(initial.qdot, MAIF_JOINTS)) return golden.truncated();
 
   // Controller and frames in the arena.
   float* frame = nullptr;
@@ -208,22 +196,22 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     if (!m || !frame || !goal_image) {
       say(r, path, "the arena (%lu bytes) is too small for %s with model %s", static_cast<unsigned long>(arena_size),
           kind_name(kind), info.name);
-      return finish();
+      return r;
     }
     e = maif_maif_init(model, m, maif_maif_size(model), &maif_params, &limits, &maif);
     std::uint32_t has_image = 0;
-    if (!in.read(has_image)) return truncated();
+    if (!in.read(has_image)) return golden.truncated();
     if (has_image > 1) {
       say(r, path, "bad initial-frame flag %lu", static_cast<unsigned long>(has_image));
-      return finish();
+      return r;
     }
-    if (has_image && !in.read_floats(frame, image_size)) return truncated();
+    if (has_image && !in.read_floats(frame, image_size)) return golden.truncated();
     initial_frame = has_image == 1;
     if (e == MAIF_OK) e = maif_maif_reset(maif, &initial, has_image ? frame : nullptr, warm_up);
   }
   if (e != MAIF_OK) {
     say(r, path, "the recorded start is refused: %s", maif_error_string(e));
-    return finish();
+    return r;
   }
 
   std::uint32_t fault_steps = 0, visual_steps = 0;
@@ -235,30 +223,30 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     std::uint32_t flags = 0;
     if (!in.read_floats(s.q, MAIF_JOINTS) || !in.read_floats(s.qdot, MAIF_JOINTS) ||
         !in.read_floats(goal, MAIF_JOINTS) || !in.read(flags))
-      return truncated();
+      return golden.truncated();
     if ((flags & ~known_flags) != 0 || (kind != 3 && flags != 0)) {
       say(r, path, "step %lu: bad flags 0x%lx", static_cast<unsigned long>(k), static_cast<unsigned long>(flags));
-      return finish();
+      return r;
     }
     if (flags & flag_new_frame) {
-      if (!in.read_floats(frame, image_size)) return truncated();
+      if (!in.read_floats(frame, image_size)) return golden.truncated();
       have_frame = true;
     }
     if (flags & flag_new_goal_image) {
-      if (!in.read_floats(goal_image, image_size)) return truncated();
+      if (!in.read_floats(goal_image, image_size)) return golden.truncated();
       have_goal_image = true;
     }
     if (((flags & flag_image) && !have_frame) || ((flags & flag_goal_image) && !have_goal_image)) {
       say(r, path, "step %lu: uses a frame the file never gave", static_cast<unsigned long>(k));
-      return finish();
+      return r;
     }
     Expected want{};
     if (!in.read_floats(want.torque, MAIF_JOINTS) || !in.read(want.fault) || !in.read_float(want.free_energy))
-      return truncated();
+      return golden.truncated();
     if (kind == 3 && (!in.read_floats(want.mu, MAIF_JOINTS) || !in.read_floats(want.mu_prime, MAIF_JOINTS) ||
                       !in.read_float(want.image_error) || !in.read_float(want.goal_image_error) ||
                       !in.read(want.visual_updated)))
-      return truncated();
+      return golden.truncated();
 
     Expected got{};
     const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
@@ -285,7 +273,7 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
       timer->durations[timer->count++] = timer->now() - t0;
     if (e != MAIF_OK) {
       say(r, path, "step %lu: %s", static_cast<unsigned long>(k), maif_error_string(e));
-      return finish();
+      return r;
     }
     const bool bad =
         differs(compare, want.torque, got.torque, MAIF_JOINTS, "torque", what, sizeof what) ||
@@ -303,12 +291,12 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     if (bad) {
       say(r, path, "%s step %lu: %s", kind_name(kind), static_cast<unsigned long>(k), what);
       r.steps = k;
-      return finish();
+      return r;
     }
   }
   if (const char* bad_end = read_trailer(in, f)) {
     say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
-    return finish();
+    return r;
   }
   r.ok = true;
   r.steps = steps;
@@ -317,12 +305,12 @@ CheckResult check_file(const char* path, const maif_model* const* models, std::s
     say(r, path, "%s%s%s, %lu steps within %.3g (largest relative difference %.3g)", kind_name(kind),
         kind == 3 ? " " : "", kind == 3 ? info.name : "", static_cast<unsigned long>(steps),
         static_cast<double>(tolerance), static_cast<double>(compare.worst));
-    return finish();
+    return r;
   }
   say(r, path, "%s%s%s, %lu steps bit-exact (%lu fault steps, %lu visual steps)", kind_name(kind),
       kind == 3 ? " " : "", kind == 3 ? info.name : "", static_cast<unsigned long>(steps),
       static_cast<unsigned long>(fault_steps), static_cast<unsigned long>(visual_steps));
-  return finish();
+  return r;
 }
 
 }  // namespace maif::golden

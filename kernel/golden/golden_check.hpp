@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "golden_format.hpp"
 #include "maif/maif.h"
 
 namespace maif::golden {
@@ -28,6 +29,40 @@ __attribute__((format(printf, 3, 4))) inline void say(CheckResult& r, const char
   std::vsnprintf(r.message + n, sizeof r.message - static_cast<std::size_t>(n), format, args);
   va_end(args);
 }
+
+// A golden file opened for a check: closed when this goes out of scope (or by close()), so that every
+// early return of a checker closes it; truncated() sets the result's message for a file that ends
+// before its trailer. The three checkers (golden_check.cpp, golden_fixed_check.cpp,
+// golden_maif_fixed_check.cpp) open their files through it.
+class GoldenInput {
+ public:
+  GoldenInput(const char* path, CheckResult& result)
+      : path_(path), result_(result), file_(std::fopen(path, "rb")), in_(file_) {
+    if (!file_) say(result_, path_, "cannot open the golden file");
+  }
+  ~GoldenInput() { close(); }
+  GoldenInput(const GoldenInput&) = delete;
+  GoldenInput& operator=(const GoldenInput&) = delete;
+
+  bool is_open() const { return file_ != nullptr; }
+  WordReader& in() { return in_; }
+  std::FILE* file() const { return file_; }
+  void close() {
+    if (file_) std::fclose(file_);
+    file_ = nullptr;
+  }
+  CheckResult truncated() const {
+    say(result_, path_, "truncated: the file ends at word %lu (format version %lu)",
+        static_cast<unsigned long>(in_.words()), static_cast<unsigned long>(format_version));
+    return result_;
+  }
+
+ private:
+  const char* path_;
+  CheckResult& result_;
+  std::FILE* file_;
+  WordReader in_;
+};
 
 // `models`: the MAIF models this binary links (a MAIF file names its model by hash); `arena`: memory
 // for the controller and the frames (maif_X_size() + 3 * image_size floats, plus alignment).

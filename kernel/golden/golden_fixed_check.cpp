@@ -24,47 +24,37 @@ bool read_preamble(WordReader& in, const char* path, CheckResult& r, std::uint32
 CheckResult check_fixed_file(const char* path, StepTimer* timer) {
   CheckResult r;
   if (timer) timer->count = 0;
-  std::FILE* f = std::fopen(path, "rb");
-  if (!f) {
-    say(r, path, "cannot open the golden file");
-    return r;
-  }
-  WordReader in(f);
-  auto finish = [&]() -> CheckResult {
-    std::fclose(f);
-    return r;
-  };
-  auto truncated = [&]() -> CheckResult {
-    say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
-    return finish();
-  };
+  GoldenInput golden(path, r);
+  if (!golden.is_open()) return r;
+  WordReader& in = golden.in();
+  std::FILE* const f = golden.file();
   std::uint32_t kind = 0;
-  if (!read_preamble(in, path, r, kind)) return finish();
+  if (!read_preamble(in, path, r, kind)) return r;
   const bool paif = kind == static_cast<std::uint32_t>(Controller::paif_q16);
   if (!paif && kind != static_cast<std::uint32_t>(Controller::bpc_q16)) {
     say(r, path, "controller %lu is not a fixed-point one", static_cast<unsigned long>(kind));
-    return finish();
+    return r;
   }
   char hash[hash_words * 4 + 1] = {};  // all zero in PAIF and BPC traces; not checked
-  if (!read_hash(in, hash)) return truncated();
+  if (!read_hash(in, hash)) return golden.truncated();
   std::uint32_t steps = 0, image_size = 0, warm_up = 0, param_words = 0;
-  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+  if (!in.read(steps) || !in.read(image_size) || !in.read(warm_up) || !in.read(param_words)) return golden.truncated();
   if (param_words != (paif ? paif_q16_param_words : bpc_q16_param_words) || image_size != 0 || warm_up != 0) {
     say(r, path, "%lu parameter words, image size %lu: not this version's fixed-point layout",
         static_cast<unsigned long>(param_words), static_cast<unsigned long>(image_size));
-    return finish();
+    return r;
   }
   kernel::PaifParameters<Q, 7> paif_params{};
   kernel::BpcParameters<Q, 7> bpc_params{};
   kernel::JointLimits<Q, 7> limits{};
   bool ok = paif ? read_fixed_params(in, paif_params) : read_fixed_params(in, bpc_params);
   visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
-  if (!ok) return truncated();
+  if (!ok) return golden.truncated();
   const char* refused = limits_error(limits);
   if (!refused) refused = paif ? parameters_error(paif_params) : parameters_error(bpc_params);
   if (refused) {
     say(r, path, "the recorded parameters are refused: %s", refused);
-    return finish();
+    return r;
   }
   const FixedPaif paif_controller(paif_params, limits);
   const FixedBpc bpc_controller(bpc_params, limits);
@@ -72,7 +62,7 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
   kernel::BpcState<Q, 7> bpc_state{};
 
   kernel::JointSensors<Q, 7> sensors{};
-  if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot)) return truncated();
+  if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot)) return golden.truncated();
   if (paif) {
     paif_controller.reset(paif_state, sensors);
   } else {
@@ -84,13 +74,13 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
     std::uint32_t flags = 0, want_fault = 0;
     Q want_energy{};
     if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_vector(in, goal) || !in.read(flags))
-      return truncated();
+      return golden.truncated();
     if (flags != 0) {
       say(r, path, "step %lu: flags 0x%lx in a joint-space trace", static_cast<unsigned long>(k),
           static_cast<unsigned long>(flags));
-      return finish();
+      return r;
     }
-    if (!read_vector(in, want_torque) || !in.read(want_fault) || !read_q(in, want_energy)) return truncated();
+    if (!read_vector(in, want_torque) || !in.read(want_fault) || !read_q(in, want_energy)) return golden.truncated();
     const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
     kernel::JointVector<Q, 7> torque{};
     std::uint32_t fault = 0;
@@ -110,26 +100,26 @@ CheckResult check_fixed_file(const char* path, StepTimer* timer) {
       if (torque[i].raw() != want_torque[i].raw()) {
         say(r, path, "step %lu: torque[%u] recorded raw %ld, replayed %ld", static_cast<unsigned long>(k),
             static_cast<unsigned>(i), static_cast<long>(want_torque[i].raw()), static_cast<long>(torque[i].raw()));
-        return finish();
+        return r;
       }
     }
     if (fault != want_fault || energy.raw() != want_energy.raw()) {
       say(r, path, "step %lu: fault 0x%lx / F raw %ld recorded, 0x%lx / %ld replayed", static_cast<unsigned long>(k),
           static_cast<unsigned long>(want_fault), static_cast<long>(want_energy.raw()),
           static_cast<unsigned long>(fault), static_cast<long>(energy.raw()));
-      return finish();
+      return r;
     }
     fault_steps += (fault & MAIF_FAULT_MASK) ? 1u : 0u;
     r.steps = k + 1;
   }
   if (const char* bad_end = read_trailer(in, f)) {
     say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
-    return finish();
+    return r;
   }
   r.ok = true;
   say(r, path, "%s-Q16, %lu steps bit-exact (%lu fault steps)", paif ? "PAIF" : "BPC", static_cast<unsigned long>(steps),
       static_cast<unsigned long>(fault_steps));
-  return finish();
+  return r;
 }
 
 }  // namespace maif::golden

@@ -19,49 +19,39 @@ Q frame[image_size], goal_image[image_size];
 CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   CheckResult r;
   if (timer) timer->count = 0;
-  std::FILE* f = std::fopen(path, "rb");
-  if (!f) {
-    say(r, path, "cannot open the golden file");
-    return r;
-  }
-  WordReader in(f);
-  auto finish = [&]() -> CheckResult {
-    std::fclose(f);
-    return r;
-  };
-  auto truncated = [&]() -> CheckResult {
-    say(r, path, "truncated: the file ends at word %lu", static_cast<unsigned long>(in.words()));
-    return finish();
-  };
+  GoldenInput golden(path, r);
+  if (!golden.is_open()) return r;
+  WordReader& in = golden.in();
+  std::FILE* const f = golden.file();
   std::uint32_t kind = 0;
-  if (!read_preamble(in, path, r, kind)) return finish();
+  if (!read_preamble(in, path, r, kind)) return r;
   if (kind != static_cast<std::uint32_t>(Controller::maif_q16)) {
     say(r, path, "controller %lu is not the fixed-point MAIF", static_cast<unsigned long>(kind));
-    return finish();
+    return r;
   }
   char hash[hash_words * 4 + 1] = {};
-  if (!read_hash(in, hash)) return truncated();
+  if (!read_hash(in, hash)) return golden.truncated();
   if (MaifQ16Model::weights_sha256 != hash) {
     say(r, path, "recorded with another model than the linked fixture32_q16");
-    return finish();
+    return r;
   }
   std::uint32_t steps = 0, frame_words = 0, warm_up = 0, param_words = 0;
-  if (!in.read(steps) || !in.read(frame_words) || !in.read(warm_up) || !in.read(param_words)) return truncated();
+  if (!in.read(steps) || !in.read(frame_words) || !in.read(warm_up) || !in.read(param_words)) return golden.truncated();
   if (param_words != maif_q16_param_words || frame_words != image_size) {
     say(r, path, "%lu parameter words, image size %lu: not this version's MAIF-Q16 layout",
         static_cast<unsigned long>(param_words), static_cast<unsigned long>(frame_words));
-    return finish();
+    return r;
   }
   if (warm_up > max_warm_up) {
     say(r, path, "%lu warm-up iterations asked for, at most %lu", static_cast<unsigned long>(warm_up),
         static_cast<unsigned long>(max_warm_up));
-    return finish();
+    return r;
   }
   kernel::MaifParameters<Q, MaifQ16Model> params{};
   kernel::JointLimits<Q, 7> limits{};
   bool ok = read_fixed_params(in, params);
   visit_fixed_fields(limits, [&](Q& q) { ok = ok && read_q(in, q); });
-  if (!ok) return truncated();
+  if (!ok) return golden.truncated();
   const char* refused = limits_error(limits);
   if (!refused && params.pixel_weighting != kernel::PixelWeighting::std_mask &&
       params.pixel_weighting != kernel::PixelWeighting::inverse_variance)
@@ -69,12 +59,12 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   if (!refused) refused = kernel::fixed_parameters_error(params);
   if (refused) {
     say(r, path, "the recorded parameters are refused: %s", refused);
-    return finish();
+    return r;
   }
   const FixedMaif maif(params, limits);
   if (!maif.constants_finite()) {
     say(r, path, "the recorded parameters overflow the fixed-point formats");
-    return finish();
+    return r;
   }
 
   kernel::JointSensors<Q, 7> sensors{};
@@ -82,12 +72,12 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   std::uint32_t start_flag = 0;
   if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_qs(in, z0, latent_size) ||
       !in.read(start_flag))
-    return truncated();
+    return golden.truncated();
   if (start_flag != 1) {
     say(r, path, "start flag %lu: a MAIF-Q16 trace starts with its warm-up frame", static_cast<unsigned long>(start_flag));
-    return finish();
+    return r;
   }
-  if (!read_qs(in, frame, image_size)) return truncated();
+  if (!read_qs(in, frame, image_size)) return golden.truncated();
   maif.reset(state, z0, sensors);
   maif.warm_up(state, workspace, sensors, frame, static_cast<int>(warm_up));
 
@@ -98,19 +88,19 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     std::uint32_t flags = 0;
     if (!read_vector(in, sensors.q) || !read_vector(in, sensors.qdot) || !read_vector(in, goal.q) ||
         !in.read(flags))
-      return truncated();
+      return golden.truncated();
     if (flags & ~known_flags) {
       say(r, path, "step %lu: unknown flag bits 0x%lx", static_cast<unsigned long>(k), static_cast<unsigned long>(flags));
-      return finish();
+      return r;
     }
-    if ((flags & flag_new_frame) && !read_qs(in, frame, image_size)) return truncated();
+    if ((flags & flag_new_frame) && !read_qs(in, frame, image_size)) return golden.truncated();
     if (flags & flag_new_goal_image) {
-      if (!read_qs(in, goal_image, image_size)) return truncated();
+      if (!read_qs(in, goal_image, image_size)) return golden.truncated();
       have_goal_image = true;
     }
     if ((flags & flag_goal_image) && !have_goal_image) {
       say(r, path, "step %lu: a goal image is passed before any was given", static_cast<unsigned long>(k));
-      return finish();
+      return r;
     }
     goal.image = (flags & flag_goal_image) ? goal_image : nullptr;
     kernel::JointVector<Q, 7> want_torque{}, want_mu{}, want_mu_prime{};
@@ -119,7 +109,7 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     if (!read_vector(in, want_torque) || !in.read(want_fault) || !read_q(in, want_energy) ||
         !read_vector(in, want_mu) || !read_vector(in, want_mu_prime) || !read_q(in, want_image_error) ||
         !read_q(in, want_goal_error) || !in.read(want_visual))
-      return truncated();
+      return golden.truncated();
 
     const std::uint32_t t0 = timer && timer->now ? timer->now() : 0;
     const FixedMaif::Output out =
@@ -136,7 +126,7 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     if (!same) {
       say(r, path, "step %lu: the replayed outputs differ from the recorded ones (torque[0] raw %ld recorded, %ld replayed)",
           static_cast<unsigned long>(k), static_cast<long>(want_torque[0].raw()), static_cast<long>(out.torque[0].raw()));
-      return finish();
+      return r;
     }
     fault_steps += (fault & MAIF_FAULT_MASK) ? 1u : 0u;
     visual_steps += out.visual_updated ? 1u : 0u;
@@ -144,12 +134,12 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
   }
   if (const char* bad_end = read_trailer(in, f)) {
     say(r, path, "%s after %lu steps", bad_end, static_cast<unsigned long>(steps));
-    return finish();
+    return r;
   }
   r.ok = true;
   say(r, path, "MAIF-Q16 fixture32, %lu steps bit-exact (%lu fault steps, %lu visual steps)",
       static_cast<unsigned long>(steps), static_cast<unsigned long>(fault_steps), static_cast<unsigned long>(visual_steps));
-  return finish();
+  return r;
 }
 
 }  // namespace maif::golden
