@@ -62,6 +62,7 @@ add_executable(maif
   sim_command.cpp
   train_command.cpp
   mvae_eval_command.cpp
+  dataset_stats_command.cpp
   golden_command.cpp)
 target_link_libraries(maif PRIVATE maif_warnings maif_app CLI11::CLI11 maif_golden_tool maif_c_fixture32)
 if(TARGET maif_c_mvae128)

@@ -12,5 +12,6 @@ void add_train_command(CLI::App& app);
 void add_mvae_eval_command(CLI::App& app);
 void add_golden_command(CLI::App& app);
 void add_report_command(CLI::App& app);
+void add_dataset_stats_command(CLI::App& app);
 
 }  // namespace maif::app

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   maif::app::add_mvae_eval_command(app);
   maif::app::add_golden_command(app);
   maif::app::add_report_command(app);
+  maif::app::add_dataset_stats_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -26,6 +26,7 @@ add_library(maif_nets
   src/sha256.cpp
   src/npy.cpp
   src/dataset.cpp
+  src/dataset_motion.cpp
   src/safetensors.cpp
   src/model_io.cpp
   src/trainer.cpp

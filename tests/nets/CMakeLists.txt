@@ -2,7 +2,8 @@
 maif_add_doctest(NAME nets_architecture_test SOURCES architecture_test.cpp LIBS maif_nets LABELS sanitize)
 maif_add_doctest(NAME nets_layers_test SOURCES layers_test.cpp LIBS maif_nets LABELS sanitize)
 maif_add_doctest(NAME nets_mvae_test SOURCES mvae_test.cpp LIBS maif_nets LABELS sanitize)
-maif_add_doctest(NAME nets_formats_test SOURCES safetensors_test.cpp dataset_test.cpp atomic_file_test.cpp LIBS maif_nets LABELS sanitize)
+maif_add_doctest(NAME nets_formats_test SOURCES safetensors_test.cpp dataset_test.cpp dataset_motion_test.cpp atomic_file_test.cpp
+  LIBS maif_nets LABELS sanitize)
 maif_add_doctest(NAME nets_trainer_test SOURCES trainer_test.cpp LIBS maif_nets)
 
 # The architecture header compiles for kernel code: no exceptions, no RTTI, shapes as constants.
