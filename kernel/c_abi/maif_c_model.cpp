@@ -64,6 +64,7 @@ Parameters to_parameters(const maif_maif_params& c) {
   p.visual_mask_scale = c.visual_mask_scale;
   p.var_v_min = c.var_v_min;
   p.visual_period = c.visual_period;
+  p.visual_slices = c.visual_slices == 0 ? 1 : c.visual_slices;  // 0: a caller that zero-fills the struct
   p.k_a_v = c.k_a_v;
   p.var_qdot = to_vector(c.var_qdot);
   p.var_mu = to_vector(c.var_mu);
@@ -85,6 +86,7 @@ void from_parameters(const Parameters& p, maif_maif_params* c) {
   c->visual_mask_scale = p.visual_mask_scale;
   c->var_v_min = p.var_v_min;
   c->visual_period = p.visual_period;
+  c->visual_slices = p.visual_slices;
   c->k_a_v = p.k_a_v;
   from_vector(p.var_qdot, c->var_qdot);
   from_vector(p.var_mu, c->var_mu);

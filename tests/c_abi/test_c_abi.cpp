@@ -202,3 +202,52 @@ TEST_CASE("C ABI: MAIF over the fixture model: descriptor, reset through the enc
   CHECK(out.visual_updated == 0);
   CHECK(allocations.count() == 0);
 }
+
+// visual_slices through the C interface (kernel/maif.hpp, "Time-sliced visual pathway"): one frame's
+// visual work over 4 steps finishes on the 4th, with the image error the unsliced step reports for the
+// same frame and belief; the range is checked, and 0 (a zero-filled struct) reads as unsliced.
+TEST_CASE("C ABI: MAIF with visual_slices spreads a frame's visual work over the steps") {
+  const maif_model* model = &maif_model_fixture32;
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_maif_params p;
+  maif_maif_default_params(model, &p);
+  CHECK(p.visual_slices == 1);
+  p.visual_period = 4;
+  p.visual_slices = 5;
+  CHECK(maif_maif_params_check(model, &p) != nullptr);  // more slices than steps between frames
+  p.visual_slices = -1;
+  CHECK(maif_maif_params_check(model, &p) != nullptr);
+  p.visual_slices = 0;
+  CHECK(maif_maif_params_check(model, &p) == nullptr);
+
+  std::vector<float> image(32 * 32);
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const maif_sensors s = rest_sensors();
+  auto first_frame_error = [&](std::int32_t slices, std::vector<int>& updated_steps) {
+    maif_maif_params q = p;
+    q.visual_slices = slices;
+    Block block(maif_maif_size(model), maif_maif_align(model));
+    maif_maif* h = nullptr;
+    REQUIRE(maif_maif_init(model, block.p, maif_maif_size(model), &q, &limits, &h) == MAIF_OK);
+    REQUIRE(maif_maif_reset(h, &s, image.data(), 5) == MAIF_OK);
+    float first_error = -1.0f;
+    for (int k = 0; k < 12; ++k) {
+      maif_maif_output out{};
+      REQUIRE(maif_maif_step(h, &s, image.data(), goal, nullptr, k % 4 == 0, &out) == MAIF_OK);
+      CHECK((out.fault & MAIF_FAULT_MASK) == 0);
+      if (out.visual_updated) {
+        updated_steps.push_back(k);
+        if (first_error < 0) first_error = out.image_error;
+      }
+    }
+    return first_error;
+  };
+  std::vector<int> unsliced_steps, sliced_steps;
+  const float unsliced = first_frame_error(1, unsliced_steps);
+  const float sliced = first_frame_error(4, sliced_steps);
+  CHECK(unsliced_steps == std::vector<int>{0, 4, 8});
+  CHECK(sliced_steps == std::vector<int>{3, 7, 11});
+  CHECK(unsliced > 0.0f);
+  CHECK(sliced == doctest::Approx(unsliced).epsilon(1e-5));
+}

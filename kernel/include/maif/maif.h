@@ -138,6 +138,10 @@ typedef struct maif_maif_params {
   int32_t pixel_weighting; /* MAIF_PIXEL_* */
   float visual_mask_scale, var_v_min;
   int32_t visual_period;   /* image terms every visual_period-th step, >= 1 */
+  int32_t visual_slices;   /* one frame's visual work spread over this many steps, 1 .. visual_period (0 reads
+                              as 1: unsliced); with k_a_v = 0 only. Sliced, the image and goal_image passed on
+                              the step that starts a frame's work are read on the later steps of it too: keep
+                              them unchanged until the step whose output has visual_updated set */
   float k_a_v;
   float var_qdot[MAIF_JOINTS], var_mu[MAIF_JOINTS], var_muprime[MAIF_JOINTS];
   float k_mu, k_a, dt;
