@@ -243,15 +243,6 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
   }
 }
 
-bool MaifRuntime::supports(MaifPrecision precision) {
-  switch (precision) {
-    case MaifPrecision::float32: return true;
-    case MaifPrecision::q16: return kModelQuantized;
-    case MaifPrecision::q8: return kModel8;
-  }
-  return false;
-}
-
 MaifModelInfo MaifRuntime::model() {
   MaifModelInfo m;
   m.available = true;
@@ -362,7 +353,6 @@ MaifRuntime::MaifRuntime(const MaifRuntimeParameters&) {
   throw std::runtime_error("controller 'maif' needs data/weights/mvae128.safetensors at build time");
 }
 MaifModelInfo MaifRuntime::model() { return {}; }
-bool MaifRuntime::supports(MaifPrecision) { return false; }
 MaifEncoders MaifRuntime::encoders() { return {}; }
 void MaifRuntime::reset(const float*, const float*, const float*) {}
 void MaifRuntime::warm_up(const float*, const float*, const float*, int) {}

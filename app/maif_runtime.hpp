@@ -74,8 +74,6 @@ class MaifRuntime {
   MaifRuntime& operator=(const MaifRuntime&) = delete;
 
   static MaifModelInfo model();
-  // Whether `precision` can run with the compiled-in model (float always; q16 / q8 need its integer forms).
-  static bool supports(MaifPrecision precision);
   static MaifEncoders encoders();
 
   // z = z0 (latent_size values, the start-up estimate), mu' = qdot, mu'' = 0, u = 0.
