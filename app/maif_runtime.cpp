@@ -188,15 +188,21 @@ kernel::MaifGoal<Q, kMaifJoints> fixed_goal(const float* q_goal, const Q* goal_i
 }  // namespace
 
 namespace {
+// The kernel parameters over model M (the float one, or its int8 form) from the runtime's.
+template <class M>
+kernel::MaifParameters<float, M> runtime_parameters(const MaifRuntimeParameters& in) {
+  kernel::MaifParameters<float, M> p = kernel::tuned_parameters<float, M>(in.tuning, in.dt);
+  p.visual_period = in.visual_period;
+  p.visual_slices = in.visual_slices;
+  return p;
+}
+
 // The fixed-point kernel over model M (int16 or int8 decoders) from the float parameters, each
 // converted to its Q format once; `label` prefixes the errors.
 template <class M>
 std::unique_ptr<FixedBundle<M>> make_fixed(const MaifRuntimeParameters& in,
                                            const kernel::JointLimits<float, kMaifJoints>& limits, const char* label) {
-  kernel::MaifParameters<float, M> p = kernel::tuned_parameters<float, M>(in.tuning, in.dt);
-  p.visual_period = in.visual_period;
-  p.visual_slices = in.visual_slices;
-  const kernel::MaifParameters<Q, M> pq = kernel::fixed_parameters<Q>(p);
+  const kernel::MaifParameters<Q, M> pq = kernel::fixed_parameters<Q>(runtime_parameters<M>(in));
   if (const char* e = kernel::fixed_parameters_error(pq)) throw std::invalid_argument(std::string(label) + ": " + e);
   kernel::JointLimits<Q, kMaifJoints> lq;
   for (std::size_t i = 0; i < kMaifJoints; ++i) {
@@ -213,9 +219,7 @@ std::unique_ptr<FixedBundle<M>> make_fixed(const MaifRuntimeParameters& in,
 }  // namespace
 
 MaifRuntime::MaifRuntime(const MaifRuntimeParameters& in) {
-  kernel::MaifParameters<float, Model> p = kernel::tuned_parameters<float, Model>(in.tuning, in.dt);
-  p.visual_period = in.visual_period;
-  p.visual_slices = in.visual_slices;
+  const kernel::MaifParameters<float, Model> p = runtime_parameters<Model>(in);
   if (const char* e = kernel::parameters_error(p)) throw std::invalid_argument(e);
   kernel::JointLimits<float, kMaifJoints> limits;
   for (std::size_t i = 0; i < kMaifJoints; ++i) {

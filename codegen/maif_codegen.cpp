@@ -163,6 +163,13 @@ void emit_quantized(std::ostream& h, std::ostream& c, const LayerDesc& l, const 
   define_int_array(c, "std::int32_t", qualified + "qbias", q.qbias);
 }
 
+// `using alias = std::tuple<layer structs...>;`, the decoder type the kernel reads.
+void emit_tuple_alias(std::ostream& h, const char* alias, const std::vector<std::string>& layer_structs) {
+  h << "  using " << alias << " = std::tuple<";
+  for (std::size_t i = 0; i < layer_structs.size(); ++i) h << (i ? ", " : "") << layer_structs[i];
+  h << ">;\n";
+}
+
 void emit_network(std::ostream& h, std::ostream& c, const Input& in, const NetworkDesc& net, const std::string& ident,
                   const char* alias, bool packed, int quantize_bits = 0) {
   std::vector<std::string> layer_structs;
@@ -194,9 +201,8 @@ void emit_network(std::ostream& h, std::ostream& c, const Input& in, const Netwo
     }
     h << "  };\n";
   }
-  h << "  using " << alias << " = std::tuple<";
-  for (std::size_t i = 0; i < layer_structs.size(); ++i) h << (i ? ", " : "") << layer_structs[i];
-  h << ">;\n\n";
+  emit_tuple_alias(h, alias, layer_structs);
+  h << "\n";
 }
 
 // A further integer form of the same model (--quantize int16,int8: the second and later entries):
@@ -224,9 +230,7 @@ void emit_variant(std::ostream& h, std::ostream& c, const Input& in, const std::
                        in.file.tensors.at(bias_name(*net, i)).values, variant + "::" + id + "::", bits);
       h << "  };\n";
     }
-    h << "  using " << alias << " = std::tuple<";
-    for (std::size_t i = 0; i < layer_structs.size(); ++i) h << (i ? ", " : "") << layer_structs[i];
-    h << ">;\n";
+    emit_tuple_alias(h, alias, layer_structs);
   }
   h << "};\n\n";
 }

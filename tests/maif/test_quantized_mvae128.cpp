@@ -11,17 +11,29 @@
 
 using namespace maif::test::quantized;
 
+namespace {
+// Both decoders of model M: every layer within its quantisation bound and the integer adjoint
+// (seeds s, s + 1), and the fast path against the reference (seeds f .. f + 3).
+template <class M>
+void check_bounds(const char* visual, const char* proprio, std::uint64_t s) {
+  check_decoder<typename M::visual_decoder>(visual, s);
+  check_decoder<typename M::proprio_decoder>(proprio, s + 1);
+}
+template <class M>
+void check_fast(const char* visual, const char* proprio, std::uint64_t f) {
+  check_fast_layers<typename M::visual_decoder>(visual, f);
+  check_fast_layers<typename M::proprio_decoder>(proprio, f + 1);
+  check_fast_decoder<typename M::visual_decoder>(f + 2);
+  check_fast_decoder<typename M::proprio_decoder>(f + 3);
+}
+}  // namespace
+
 TEST_CASE("int16 decoders of the shipped mvae128: every layer within its quantisation bound, adjoint in integers") {
-  check_decoder<maif::model::mvae128::visual_decoder>("dec_v", 41);
-  check_decoder<maif::model::mvae128::proprio_decoder>("dec_q", 42);
+  check_bounds<maif::model::mvae128>("dec_v", "dec_q", 41);
 }
 
 TEST_CASE("the shipped mvae128's integer fast path gives the reference path's bits") {
-  using M = maif::model::mvae128;
-  check_fast_layers<M::visual_decoder>("mvae128 int16 dec_v", 61);
-  check_fast_layers<M::proprio_decoder>("mvae128 int16 dec_q", 62);
-  check_fast_decoder<M::visual_decoder>(63);
-  check_fast_decoder<M::proprio_decoder>(64);
+  check_fast<maif::model::mvae128>("mvae128 int16 dec_v", "mvae128 int16 dec_q", 61);
 }
 
 // The int8 form is a derived struct of the same header: the float arrays are mvae128's own (one copy),
@@ -41,14 +53,9 @@ TEST_CASE("mvae128_q8 shares mvae128's float arrays and carries int8 weights") {
 }
 
 TEST_CASE("int8 decoders of the shipped mvae128: every layer within its quantisation bound, adjoint in integers") {
-  check_decoder<maif::model::mvae128_q8::visual_decoder>("dec_v int8", 43);
-  check_decoder<maif::model::mvae128_q8::proprio_decoder>("dec_q int8", 44);
+  check_bounds<maif::model::mvae128_q8>("dec_v int8", "dec_q int8", 43);
 }
 
 TEST_CASE("the shipped mvae128's int8 fast path gives the reference path's bits") {
-  using M = maif::model::mvae128_q8;
-  check_fast_layers<M::visual_decoder>("mvae128 int8 dec_v", 65);
-  check_fast_layers<M::proprio_decoder>("mvae128 int8 dec_q", 66);
-  check_fast_decoder<M::visual_decoder>(67);
-  check_fast_decoder<M::proprio_decoder>(68);
+  check_fast<maif::model::mvae128_q8>("mvae128 int8 dec_v", "mvae128 int8 dec_q", 65);
 }

@@ -133,11 +133,6 @@ inline void prime_slots(const std::uint32_t* bits, std::size_t n, std::int32_t* 
   for (std::size_t i = 0; i < n; ++i) slots[i] = bit(bits, i) ? 1 : 0;
 }
 
-template <class Layers, std::size_t I>
-constexpr Activation activation_of() {
-  return DecoderShape<Layers>::template layer<I>::desc.activation;
-}
-
 // Layer I's VJP: its output cotangent (act' applied) is in buffer I mod 2; its input cotangent goes
 // into the other buffer (layer I - 1's, primed from its bits) or to dz.
 template <DecoderPath P, class Layers, std::size_t I>
@@ -152,7 +147,7 @@ bool vjp_from(QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dz) {
     std::int32_t* dx = ws.buffer(Schedule::buffer_of(I - 1));
     if constexpr (Schedule::template relu<I - 1>)
       prime_slots(ws.relu_bits.data() + Schedule::bits_offset[I - 1], Previous::desc.out.size(), dx);
-    const bool ok = layer_vjp<P, L, activation_of<Layers, I - 1>()>(dy, dx);
+    const bool ok = layer_vjp<P, L, Previous::desc.activation>(dy, dx);
     return vjp_from<P, Layers, I - 1>(ws, dz) && ok;
   }
 }
