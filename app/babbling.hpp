@@ -23,7 +23,7 @@ struct BabblingConfig {
   int image_size = 128;
   JointBox box = reach_box();
   std::string controller = "bpc";   // drives the plant between goals
-  double goal_time_s = 3.0;         // a new goal this often
+  double goal_time_s = 1.5;         // a new goal this often; BPC needs ~1.5 s, a longer hold only adds resting frames
   double sample_interval_s = 0.046; // one sample per interval
   int chunk_samples = 500;
   int threads = 2;
