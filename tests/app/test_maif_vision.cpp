@@ -1,6 +1,8 @@
 // The camera is in the loop (issue 10): with the shipped model and the tuned defaults, covering the
-// camera changes MAIF's result on the paper's sequence while both still reach every goal within 1 cm.
-// (That the camera improves the result does not hold with this model: README, "MAIF" and "Claims".)
+// camera makes MAIF's final errors on the paper's sequence larger while both still reach every goal
+// within 1 cm, and under an encoder bias the camera, not the visual action term on a black frame, is
+// what pulls the arm towards the true goal. (What does not hold with this model, the camera lowering
+// the EE RMSE under joint noise 0.5 and the bias's 3x: README, "MAIF" and "Claims".)
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -20,32 +22,38 @@ double final_ee_error(const nlohmann::json& s, int goal = 0) { return s["goals"]
 
 }  // namespace
 
-TEST_CASE("covering the camera changes MAIF's result on the sequence, and both still reach every goal") {
+TEST_CASE("covering the camera makes MAIF's sequence less exact, and both still reach every goal") {
   const auto seeing = sim("seeing", "--controller maif --task sequence");
   const auto covered = sim("covered", "--controller maif --task sequence --occlusion on");
-  double largest_difference = 0;
+  double mean_seeing = 0, mean_covered = 0;
   for (int g = 0; g < 5; ++g) {
     CHECK(final_ee_error(seeing, g) < 0.01);
     CHECK(final_ee_error(covered, g) < 0.01);
-    largest_difference = std::max(largest_difference, std::abs(final_ee_error(seeing, g) - final_ee_error(covered, g)));
+    mean_seeing += final_ee_error(seeing, g) / 5;
+    mean_covered += final_ee_error(covered, g) / 5;
   }
-  CAPTURE(largest_difference);
-  CHECK(largest_difference > 0.001);  // 1.7 mm measured at the default k_v 1e-4 (goal 5: 0.3 seeing, 2.0 covered)
+  CAPTURE(mean_seeing);
+  CAPTURE(mean_covered);
+  // Measured at the default k_v 1e-4: 1.4 mm seeing, 2.5 mm covered (0.8 2.5 0.6 0.6 2.3 against
+  // 5.2 0.8 2.2 0.8 3.4 mm); the previous model's were 1.0 and 1.3 mm.
+  CHECK(mean_covered > 1.4 * mean_seeing);
 }
 
 // The vision issue's encoder-bias experiment on the sequence's first goal (q1 and q2 read 0.1 rad high,
 // the camera sees the true arm, the goal is given as joints and as its image): with the visual action
-// term MAIF ends closer to the true goal than PAIF (default build, default k_v 1e-4: 85 against 107 mm;
-// at k_v 5e-4 64 against 95 mm mean over the sequence, README, "MAIF"). What does not hold is not
-// asserted: with the camera covered, the visual action on a black frame ends about as close, and the
-// issue's 3x is not reached.
-TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF") {
+// term MAIF ends closer to the true goal than PAIF and than MAIF with the same term and the camera
+// covered (default build, default k_v 1e-4: 80.9 against 107.0 and 89.2 mm; over the sequence 80.4
+// against 94.5 and 96.4 mm mean, README, "MAIF"). The issue's 3x is not reached and not asserted.
+TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF and than occluded MAIF") {
   const std::string task = "--task goal --q-goal 1.0,0.5,0,-2.0,0,2.5,0 --goal-time 4 --q-bias 0.1,0.1,0,0,0,0,0 ";
   const auto seeing = sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");
+  const auto covered = sim("bias_covered", task + "--controller maif --maif-k-a-v 30 --occlusion on");
   const auto paif = sim("bias_paif", task + "--controller paif");
-  const double e_seeing = final_ee_error(seeing), e_paif = final_ee_error(paif);
+  const double e_seeing = final_ee_error(seeing), e_covered = final_ee_error(covered), e_paif = final_ee_error(paif);
   CAPTURE(e_seeing);
+  CAPTURE(e_covered);
   CAPTURE(e_paif);
   CHECK(seeing["nan_steps"] == 0);
   CHECK(e_seeing < 0.85 * e_paif);
+  CHECK(e_seeing < 0.95 * e_covered);
 }
