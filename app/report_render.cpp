@@ -202,6 +202,9 @@ struct Results {
 // Differences smaller than this share of the larger value are not counted as a difference.
 constexpr double kMargin = 0.01;
 bool clearly_less(double a, double b) { return a < b * (1.0 - kMargin); }
+// "Covering the camera changes the result": at mm-level final errors 20 % is a difference the camera
+// makes, not the 1 % of plain rounding between two runs.
+constexpr double kCameraMatters = 1.2;
 
 Claim missing(Claim c, const std::string& what) {
   c.verdict = Verdict::not_comparable;
@@ -265,6 +268,20 @@ std::vector<Claim> judge_claims(const ReportPlan& plan, const std::vector<json>&
       claims.push_back(best);
       claims.push_back(occ);
       claims.push_back(noise);
+    }
+  }
+  {  // The vision issue's "covering the camera changes the result", on the final errors: the sequence's
+     // RMSE is dominated by the moves between goals, which the camera hardly changes.
+    Claim c{"vision-final", "(vision issue) Covering the camera makes MAIF end the sequence's goals farther off", "",
+            Verdict::not_comparable, ""};
+    if (!maif || !occluded) claims.push_back(missing(c, "vision"));
+    else {
+      c.numbers = "mean final EE error with the camera " + fmt("%.1f", maif->final_mean()) + " mm (" +
+                  list(maif->final_mm, "%.1f") + "), occluded " + fmt("%.1f", occluded->final_mean()) + " mm (" +
+                  list(occluded->final_mm, "%.1f") + ")";
+      c.verdict = verdict(occluded->final_mean() >= kCameraMatters * maif->final_mean());
+      c.why = "held if occluded MAIF's mean final EE error is at least 1.2x MAIF's with the camera";
+      claims.push_back(c);
     }
   }
   {  // 5

@@ -139,6 +139,21 @@ TEST_CASE("claims are judged from the numbers: the encoder-bias claim's 3x thres
   CHECK(jupiter.why.find("not run") != std::string::npos);
 }
 
+TEST_CASE("the camera-matters claim: occluded MAIF's mean final error at least 1.2x the camera's") {
+  const ReportPlan plan = plan_report(ReportConfig{true, 1000, {"vision"}});
+  auto results_with = [&](double camera, double occluded) {
+    std::vector<json> r(plan.jobs.size());
+    for (const auto& v : plan.experiments[0].variants[0]) {
+      const double e = v.id == "maif" ? camera : v.id == "maif_occluded" ? occluded : 0.02;
+      r[v.jobs[0]] = fake_sequence(std::vector<double>(5, e), 2.0, 0.25);
+    }
+    return r;
+  };
+  CHECK(find(judge_claims(plan, results_with(0.0014, 0.0025)), "vision-final").verdict == Verdict::held);
+  CHECK(find(judge_claims(plan, results_with(0.0014, 0.0016)), "vision-final").verdict == Verdict::not_held);
+  CHECK(find(judge_claims(plan, results_with(0.0025, 0.0014)), "vision-final").verdict == Verdict::not_held);
+}
+
 TEST_CASE("compliance at the paper's values is not comparable when the spring changes nothing") {
   const ReportPlan plan = plan_report(ReportConfig{true, 1000, {"compliance"}});
   const Experiment& e = plan.experiments[0];
