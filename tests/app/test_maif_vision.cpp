@@ -5,8 +5,6 @@
 // the EE RMSE under joint noise 0.5 and the bias's 3x: README, "MAIF" and "Claims".)
 #include <doctest/doctest.h>
 
-#include <algorithm>
-#include <cmath>
 #include <string>
 #include <nlohmann/json.hpp>
 

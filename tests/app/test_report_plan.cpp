@@ -113,6 +113,18 @@ json fake_sequence(const std::vector<double>& finals, double settle, double rmse
           {"curves", {{"sample_s", 0.01}, {"columns", {"t", "ee_err"}}, {"rows", rows}}}, {"strip", json::array()}};
 }
 
+// Results for a one-experiment plan: each variant's five goals end `final_m(variant id)` off, and that
+// is also its RMSE.
+template <class FinalOf>
+std::vector<json> results_by_variant(const ReportPlan& plan, FinalOf final_m) {
+  std::vector<json> r(plan.jobs.size());
+  for (const auto& v : plan.experiments[0].variants[0]) {
+    const double e = final_m(v.id);
+    r[v.jobs[0]] = fake_sequence(std::vector<double>(5, e), 2.0, e);
+  }
+  return r;
+}
+
 const Claim& find(const std::vector<Claim>& claims, const std::string& id) {
   for (const auto& c : claims)
     if (c.id == id) return c;
@@ -124,12 +136,9 @@ const Claim& find(const std::vector<Claim>& claims, const std::string& id) {
 TEST_CASE("claims are judged from the numbers: the encoder-bias claim's 3x threshold") {
   const ReportPlan plan = plan_report(ReportConfig{true, 1000, {"bias"}});
   auto results_with = [&](double camera, double occluded, double paif) {
-    std::vector<json> r(plan.jobs.size());
-    for (const auto& v : plan.experiments[0].variants[0]) {
-      const double e = v.id == "maif" ? camera : v.id == "maif_occluded" ? occluded : paif;
-      r[v.jobs[0]] = fake_sequence(std::vector<double>(5, e), 2.0, e);
-    }
-    return r;
+    return results_by_variant(plan, [&](const std::string& id) {
+      return id == "maif" ? camera : id == "maif_occluded" ? occluded : paif;
+    });
   };
   CHECK(find(judge_claims(plan, results_with(0.01, 0.031, 0.05)), "bias-3x").verdict == Verdict::held);
   CHECK(find(judge_claims(plan, results_with(0.011, 0.031, 0.05)), "bias-3x").verdict == Verdict::not_held);
@@ -142,12 +151,9 @@ TEST_CASE("claims are judged from the numbers: the encoder-bias claim's 3x thres
 TEST_CASE("the camera-matters claim: occluded MAIF's mean final error at least 1.2x the camera's") {
   const ReportPlan plan = plan_report(ReportConfig{true, 1000, {"vision"}});
   auto results_with = [&](double camera, double occluded) {
-    std::vector<json> r(plan.jobs.size());
-    for (const auto& v : plan.experiments[0].variants[0]) {
-      const double e = v.id == "maif" ? camera : v.id == "maif_occluded" ? occluded : 0.02;
-      r[v.jobs[0]] = fake_sequence(std::vector<double>(5, e), 2.0, 0.25);
-    }
-    return r;
+    return results_by_variant(plan, [&](const std::string& id) {
+      return id == "maif" ? camera : id == "maif_occluded" ? occluded : 0.02;
+    });
   };
   CHECK(find(judge_claims(plan, results_with(0.0014, 0.0025)), "vision-final").verdict == Verdict::held);
   CHECK(find(judge_claims(plan, results_with(0.0014, 0.0016)), "vision-final").verdict == Verdict::not_held);
