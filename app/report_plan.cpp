@@ -16,6 +16,9 @@ constexpr double kGoalTime = 4.0, kJupiterGoalTime = 6.0, kImagineGoalTime = kGo
 constexpr double kQuickGoalTime = 0.5, kQuickImagineGoalTime = kQuickGoalTime;
 constexpr int kQuickGoals = 2;
 constexpr std::uint64_t kRandomGoalSeed = 11;   // the README's random-goal runs
+// Occluded MAIF under joint noise 0.5 runs on the first 100 random goals only: the vision issue's test
+// of the camera is on 100 goals, and its 900 more episodes would be a fifth of a full report's CPU.
+constexpr int kOccludedRandomGoals = 100;
 constexpr std::uint64_t kRandomNoiseSeed = 1000;  // + goal index: each episode's sensor-noise seed
 constexpr double kJupiterGravity = 24.79, kJupiterTauScale = 2.0;
 constexpr double kPaperJointNoise = 0.5, kSmallJointNoise = 0.01, kPaperVisualNoise = 0.25;
@@ -95,7 +98,9 @@ std::string note_of(const std::string& name) {
        "Goals drawn uniformly in the reach box (seed 11; --goals N takes the first N, so a smaller run is a prefix "
        "of the full one), each from home. Noise: Gaussian on every measured joint angle, variance 0.5 rad^2 (the "
        "paper's Sigma_q) and 0.01 (where this project's earlier tables were). The figure is the paper's: the EE "
-       "RMSE across goals per time step; the bands are the 10th..90th percentiles of the EE error across goals."},
+       "RMSE across goals per time step; the bands are the 10th..90th percentiles of the EE error across goals. "
+       "Occluded MAIF (noise 0.5) runs on the first 100 goals only, the vision issue's test; the table compares "
+       "it with MAIF on the same goals."},
       {"jupiter",
        "g = 24.79 m/s^2 while the robot's gravity compensation (BPC's) keeps its Earth model; the torque limits "
        "are doubled, as joint 2 cannot hold the arm under Jupiter gravity otherwise."},
@@ -237,7 +242,8 @@ ReportPlan plan_report(const ReportConfig& config_in) {
         std::vector<Variant> variants;
         for (const auto& id : level.ids) {
           Variant v{id, label_of(id), {}};
-          for (int g = 0; g < goals; ++g) {
+          const int variant_goals = id == "maif_occluded" ? std::min(goals, kOccludedRandomGoals) : goals;
+          for (int g = 0; g < variant_goals; ++g) {
             JobSpec s = controller_spec(id.rfind("maif", 0) == 0 ? "maif" : id);
             s.occluded = id == "maif_occluded";
             s.noise_q = level.noise;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -184,18 +185,24 @@ struct Results {
     if (!v) return std::nullopt;
     return sequence_stats(results[v->jobs.front()]);
   }
-  std::optional<RandomStats> random(const std::string& group, const std::string& id) const {
+  // Over the variant's first `max_goals` goals (all by default).
+  std::optional<RandomStats> random(const std::string& group, const std::string& id,
+                                    std::size_t max_goals = SIZE_MAX) const {
     const Experiment* e = experiment("random");
     if (!e) return std::nullopt;
     for (std::size_t g = 0; g < e->groups.size(); ++g)
       if (e->groups[g] == group) {
         const Variant* v = variant("random", g, id);
         if (!v) return std::nullopt;
-        std::vector<const json*> runs;
-        for (std::size_t j : v->jobs) runs.push_back(&results[j]);
-        return random_stats(runs);
+        return random_stats(first_runs(*v, max_goals));
       }
     return std::nullopt;
+  }
+  std::vector<const json*> first_runs(const Variant& v, std::size_t max_goals = SIZE_MAX) const {
+    std::vector<const json*> runs;
+    for (std::size_t j : v.jobs)
+      if (runs.size() < max_goals) runs.push_back(&results[j]);
+    return runs;
   }
 };
 
@@ -338,10 +345,13 @@ std::vector<Claim> judge_claims(const ReportPlan& plan, const std::vector<json>&
   }
   {
     Claim c{"random-camera", "(vision issue) Under joint noise 0.5 the camera lowers MAIF's EE RMSE", "", Verdict::not_comparable, ""};
-    const auto m = R.random("noise0.5", "maif"), o = R.random("noise0.5", "maif_occluded");
+    // On the goals occluded MAIF ran (the first 100 of a full run).
+    const auto o = R.random("noise0.5", "maif_occluded");
+    const auto m = o ? R.random("noise0.5", "maif", static_cast<std::size_t>(o->goals)) : std::nullopt;
     if (!m || !o) claims.push_back(missing(c, "random"));
     else {
-      c.numbers = "EE RMSE MAIF " + fmt("%.4f", m->overall_rmse) + " m, occluded " + fmt("%.4f", o->overall_rmse) + " m";
+      c.numbers = "EE RMSE over the first " + std::to_string(o->goals) + " goals: MAIF " + fmt("%.4f", m->overall_rmse) +
+                  " m, occluded " + fmt("%.4f", o->overall_rmse) + " m";
       c.verdict = verdict(clearly_less(m->overall_rmse, o->overall_rmse));
       c.why = "held if MAIF's RMSE is at least 1 % below occluded MAIF's";
       claims.push_back(c);
@@ -713,6 +723,7 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
     doc.table({"id", "claim (the paper)", "numbers (this run)", "verdict", "test and threshold"}, rows, "claims", classes);
   }
 
+  const Results R{plan, results};
   for (const auto& e : plan.experiments) {
     doc.heading(2, e.title + " (" + e.name + ")");
     if (!e.note.empty()) doc.paragraph(e.note);
@@ -722,9 +733,7 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
         std::vector<std::pair<std::string, std::string>> bands;
         std::vector<RandomStats> stats;
         for (const auto& v : e.variants[g]) {
-          std::vector<const json*> runs;
-          for (std::size_t j : v.jobs) runs.push_back(&results[j]);
-          stats.push_back(random_stats(runs));
+          stats.push_back(random_stats(R.first_runs(v)));
           for (const char* s : {"_rmse", "_std", "_p10", "_p90"}) header.push_back(v.id + s);
           series.push_back(v.id + "_rmse");
         }
@@ -751,11 +760,18 @@ void render_report(const ReportPlan& plan, const fs::path& dir) {
                        "EE error (m)", series, bands, false, "", band_series),
                   "random goals, " + level);
         std::vector<std::vector<std::string>> rows;
-        for (std::size_t i = 0; i < stats.size(); ++i)
-          rows.push_back({e.variants[g][i].label, std::to_string(stats[i].goals),
-                          fmt("%.1f %%", 100.0 * stats[i].within_1cm()), fmt("%.1f", 1000 * stats[i].quantile(0.5)),
-                          fmt("%.1f", 1000 * stats[i].quantile(0.9)), fmt("%.4f", stats[i].overall_rmse),
-                          fmt("%.4f", stats[i].mean_std)});
+        auto add_row = [&](const std::string& label, const RandomStats& st) {
+          rows.push_back({label, std::to_string(st.goals), fmt("%.1f %%", 100.0 * st.within_1cm()),
+                          fmt("%.1f", 1000 * st.quantile(0.5)), fmt("%.1f", 1000 * st.quantile(0.9)),
+                          fmt("%.4f", st.overall_rmse), fmt("%.4f", st.mean_std)});
+        };
+        for (std::size_t i = 0; i < stats.size(); ++i) {
+          add_row(e.variants[g][i].label, stats[i]);
+          // A variant on fewer goals (occluded MAIF) is followed by the first variant (MAIF) on the same goals.
+          if (stats[i].goals < stats[0].goals)
+            add_row(e.variants[g][0].label + ", the same " + std::to_string(stats[i].goals) + " goals",
+                    random_stats(R.first_runs(e.variants[g][0], static_cast<std::size_t>(stats[i].goals))));
+        }
         doc.table({"controller", "goals", "final EE error < 1 cm", "median final (mm)", "p90 final (mm)",
                    "EE RMSE (m)", "mean across-goal std (m)"},
                   rows);

@@ -178,3 +178,39 @@ TEST_CASE("compliance at the paper's values is not comparable when the spring ch
   CHECK(find(claims, "compliance-variant").verdict == Verdict::held);
   CHECK(find(judge_claims(plan, fill(0.03)), "compliance-variant").verdict == Verdict::not_held);
 }
+
+TEST_CASE("random goals: occluded MAIF runs on MAIF's first 100 goals, and the camera claim compares those") {
+  const ReportPlan plan = plan_report(ReportConfig{true, 150, {"random"}});
+  const Experiment& random = plan.experiments[0];
+  REQUIRE(random.groups[1] == "noise0.5");
+  const Variant* maif = nullptr;
+  const Variant* occluded = nullptr;
+  for (const auto& v : random.variants[1]) {
+    if (v.id == "maif") maif = &v;
+    if (v.id == "maif_occluded") occluded = &v;
+  }
+  REQUIRE(maif);
+  REQUIRE(occluded);
+  CHECK(maif->jobs.size() == 150);
+  REQUIRE(occluded->jobs.size() == 100);
+  for (std::size_t g = 0; g < occluded->jobs.size(); ++g) {
+    const JobSpec &m = plan.jobs[maif->jobs[g]], &o = plan.jobs[occluded->jobs[g]];
+    CHECK(to_json(m)["episode"] == to_json(o)["episode"]);
+    CHECK(m.seed == o.seed);  // the same joint noise
+    CHECK(o.occluded);
+  }
+  // MAIF's first 100 goals beat occluded MAIF, its last 50 are far worse: over all 150 MAIF would lose.
+  auto results_with = [&](double late_maif) {
+    std::vector<json> r(plan.jobs.size());
+    for (const auto& group : random.variants)
+      for (const auto& v : group)
+        for (std::size_t g = 0; g < v.jobs.size(); ++g) {
+          const double e = v.id == "maif" ? (g < 100 ? 0.10 : late_maif) : v.id == "maif_occluded" ? 0.12 : 0.2;
+          r[v.jobs[g]] = fake_sequence({e}, 0.2, e);
+        }
+    return r;
+  };
+  const Claim& camera = find(judge_claims(plan, results_with(1.0)), "random-camera");
+  CHECK(camera.verdict == Verdict::held);
+  CHECK(camera.numbers.find("first 100 goals") != std::string::npos);
+}
