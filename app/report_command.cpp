@@ -2,6 +2,7 @@
 // processes (report_runner.hpp), optionally one --shard of it, resumable, and `maif report merge` to join
 // shards; the report (report_render.hpp) is written once every job of the plan has its result.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <set>
@@ -73,6 +74,9 @@ void run_report(const ReportFlags& f) {
                                "or shard (see its manifest.json)");
   }
   write_manifest(dir, manifest);
+  // llvmpipe starts rasteriser threads per camera context; the worker processes already use every core
+  // (as in `maif babble`). The frames' bytes do not depend on it.
+  setenv("LP_NUM_THREADS", "0", 0);
   const std::vector<std::size_t> jobs = shard_jobs(plan, shard);
   std::printf("maif report: %zu jobs%s, %d worker(s), model %s\n", jobs.size(),
               shard.count > 1 ? (" (shard " + f.shard + " of " + std::to_string(plan.jobs.size()) + ")").c_str() : "",

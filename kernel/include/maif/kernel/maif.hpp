@@ -313,6 +313,57 @@ class Maif {
     }
   }
 
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+  // update()'s pixel loop in the unpinned float builds (decoder_vector.hpp), float_lanes pixels at a time.
+  // The scalar loop's three sums add 3 x 16k squares one after another (mvae128), a chain the compiler
+  // may not reorder: about 5 % of a MAIF episode's CPU. Here each pixel's precision, errors and cotangent
+  // come from the same operations as in the scalar loop (the same bits: the cotangent is what moves z),
+  // and the three sums from float_lanes partial sums (pixel p into p % float_lanes, added in lane order
+  // at the end), which round differently from the pinned builds' running sums; they feed only F, the
+  // image errors and the finiteness check. Returns the pixels done (whole vectors; the rest is scalar).
+  static constexpr bool vector_pixel_loop =
+      std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels && requires { Model::sigma_v_sqrt[0]; };
+  std::size_t pixel_terms_vector(const T* g, const T* sensed_image, const T* goal_image, T* cv, T& sensed_sq,
+                                 T& goal_sq, T& weighted_sq) const {
+    using decoder_detail::broadcast, decoder_detail::float_vector, decoder_detail::load_vector,
+        decoder_detail::store_vector;
+    constexpr std::size_t lanes = decoder_detail::float_lanes, whole = image_size / lanes * lanes;
+    const bool std_mask = parameters_.pixel_weighting == PixelWeighting::std_mask;
+    const float_vector scale = broadcast(parameters_.visual_mask_scale), var_min = broadcast(parameters_.var_v_min),
+                       one = broadcast(T(1)), k_v = broadcast(parameters_.k_v), zero = float_vector{};
+    float_vector sensed = zero, goal = zero, weighted = zero;
+    for (std::size_t p = 0; p < whole; p += lanes) {
+      float_vector w;
+      if (std_mask) {
+        w = load_vector(Model::sigma_v_sqrt + p) / scale;
+      } else {
+        const float_vector var = load_vector(Model::sigma_v + p);
+        w = one / (var > var_min ? var : var_min);
+      }
+      const float_vector predicted = load_vector(g + p);
+      float_vector e = zero;
+      if (sensed_image) {
+        const float_vector e_v = load_vector(sensed_image + p) - predicted;
+        e += e_v;
+        sensed += e_v * e_v;
+        weighted += w * e_v * e_v;
+      }
+      if (goal_image) {
+        const float_vector e_d = load_vector(goal_image + p) - predicted;
+        e += e_d;
+        goal += e_d * e_d;
+      }
+      store_vector(cv + p, k_v * w * e);
+    }
+    for (std::size_t l = 0; l < lanes; ++l) {
+      sensed_sq += sensed[l];
+      goal_sq += goal[l];
+      weighted_sq += weighted[l];
+    }
+    return whole;
+  }
+#endif
+
   // The common law. sensors == nullptr: no sensory terms; goal == nullptr: no goal terms;
   // visual_step: the image terms may run; act: integrate and send the action; slicing: the visual
   // pathway runs time-sliced when visual_slices > 1 (not in warm-up).
@@ -359,7 +410,12 @@ class Maif {
       const T* g = ws.visual.output();
       T* cv = ws.visual.output_cotangent();
       T sensed_sq = T(0), goal_sq = T(0), weighted_sq = T(0);
-      for (std::size_t p = 0; p < image_size; ++p) {
+      std::size_t first_scalar_pixel = 0;
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+      if constexpr (vector_pixel_loop)
+        first_scalar_pixel = pixel_terms_vector(g, sensed_image, goal_image, cv, sensed_sq, goal_sq, weighted_sq);
+#endif
+      for (std::size_t p = first_scalar_pixel; p < image_size; ++p) {
         const T w = pixel_precision(p);
         T e = T(0);
         if (sensed_image) {
