@@ -200,8 +200,10 @@ struct Results {
   }
   std::vector<const json*> first_runs(const Variant& v, std::size_t max_goals = SIZE_MAX) const {
     std::vector<const json*> runs;
-    for (std::size_t j : v.jobs)
-      if (runs.size() < max_goals) runs.push_back(&results[j]);
+    for (std::size_t j : v.jobs) {
+      if (runs.size() == max_goals) break;
+      runs.push_back(&results[j]);
+    }
     return runs;
   }
 };

@@ -200,17 +200,15 @@ TEST_CASE("random goals: occluded MAIF runs on MAIF's first 100 goals, and the c
     CHECK(o.occluded);
   }
   // MAIF's first 100 goals beat occluded MAIF, its last 50 are far worse: over all 150 MAIF would lose.
-  auto results_with = [&](double late_maif) {
-    std::vector<json> r(plan.jobs.size());
-    for (const auto& group : random.variants)
-      for (const auto& v : group)
-        for (std::size_t g = 0; g < v.jobs.size(); ++g) {
-          const double e = v.id == "maif" ? (g < 100 ? 0.10 : late_maif) : v.id == "maif_occluded" ? 0.12 : 0.2;
-          r[v.jobs[g]] = fake_sequence({e}, 0.2, e);
-        }
-    return r;
-  };
-  const Claim& camera = find(judge_claims(plan, results_with(1.0)), "random-camera");
+  std::vector<json> results(plan.jobs.size());
+  for (const auto& group : random.variants)
+    for (const auto& v : group)
+      for (std::size_t g = 0; g < v.jobs.size(); ++g) {
+        const double e = v.id == "maif" ? (g < 100 ? 0.10 : 1.0) : v.id == "maif_occluded" ? 0.12 : 0.2;
+        results[v.jobs[g]] = fake_sequence({e}, 0.2, e);
+      }
+  const std::vector<Claim> claims = judge_claims(plan, results);
+  const Claim& camera = find(claims, "random-camera");
   CHECK(camera.verdict == Verdict::held);
   CHECK(camera.numbers.find("first 100 goals") != std::string::npos);
 }
