@@ -143,7 +143,8 @@ TEST_CASE("claims are judged from the numbers: the encoder-bias claim's 3x thres
   CHECK(find(judge_claims(plan, results_with(0.01, 0.031, 0.05)), "bias-3x").verdict == Verdict::held);
   CHECK(find(judge_claims(plan, results_with(0.011, 0.031, 0.05)), "bias-3x").verdict == Verdict::not_held);
   // Experiments not in the plan: not comparable, and the table says why.
-  const Claim& jupiter = find(judge_claims(plan, results_with(0.01, 0.03, 0.05)), "jupiter-faster");
+  const std::vector<Claim> claims = judge_claims(plan, results_with(0.01, 0.03, 0.05));
+  const Claim& jupiter = find(claims, "jupiter-faster");
   CHECK(jupiter.verdict == Verdict::not_comparable);
   CHECK(jupiter.why.find("not run") != std::string::npos);
 }
