@@ -45,7 +45,27 @@ endif()
 # also times the same decoders as tuned oneDNN primitives (dnnl_decoders.hpp). Its own library with the
 # project's default flags, as the libtorch one. Debian's build uses the OpenMP CPU runtime, so the
 # library links OpenMP to ask for one thread.
-find_package(dnnl CONFIG QUIET)
+# Debian's package is built with the OpenCL GPU runtime, and its dnnl-config.cmake then requires OpenCL
+# (REQUIRED, a configure error even under QUIET) although the CPU primitives never use it: libdnnl-dev
+# only recommends ocl-icd-opencl-dev, so `apt-get install --no-install-recommends` leaves a oneDNN whose
+# package cannot be loaded. Read the config's GPU runtime first and skip oneDNN with a message instead.
+find_file(MAIF_DNNL_CONFIG dnnl-config.cmake HINTS ${dnnl_DIR}
+          PATH_SUFFIXES lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/dnnl lib/cmake/dnnl lib64/cmake/dnnl)
+set(maif_dnnl_loadable ON)
+if(MAIF_DNNL_CONFIG)
+  file(STRINGS "${MAIF_DNNL_CONFIG}" maif_dnnl_ocl REGEX "set\\(DNNL_GPU_RUNTIME \"OCL\"\\)")
+  if(maif_dnnl_ocl)
+    find_package(OpenCL QUIET)
+    if(NOT OpenCL_FOUND)
+      set(maif_dnnl_loadable OFF)
+      message(STATUS "maif-bench: oneDNN's CMake package (${MAIF_DNNL_CONFIG}) requires OpenCL, "
+                     "which is not installed (Debian: ocl-icd-opencl-dev); building without the oneDNN comparison")
+    endif()
+  endif()
+endif()
+if(maif_dnnl_loadable)
+  find_package(dnnl CONFIG QUIET)
+endif()
 find_package(OpenMP QUIET COMPONENTS CXX)
 if(dnnl_FOUND AND TARGET DNNL::dnnl AND OpenMP_CXX_FOUND AND MAIF_BUILD_NETS)
   message(STATUS "maif-bench: oneDNN ${dnnl_VERSION} found, the oneDNN comparison is built")
@@ -53,7 +73,7 @@ if(dnnl_FOUND AND TARGET DNNL::dnnl AND OpenMP_CXX_FOUND AND MAIF_BUILD_NETS)
   target_include_directories(maif_dnnl_decoders PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(maif_dnnl_decoders PUBLIC maif_nets_architecture
                         PRIVATE maif_warnings maif_bench_decoder_file DNNL::dnnl OpenMP::OpenMP_CXX)
-else()
+elseif(maif_dnnl_loadable)
   message(STATUS "maif-bench: oneDNN not found (set dnnl_DIR), building without the oneDNN comparison")
 endif()
 
