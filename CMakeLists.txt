@@ -20,6 +20,18 @@ option(MAIF_BUILD_NETS "Build the MVAE trainer (nets/) and the codegen" ON)
 option(MAIF_FUZZ "Build the libFuzzer targets of tests/fuzz (target maif_fuzzers; clang only)" OFF)
 option(MAIF_TSAN "Build with ThreadSanitizer (the threaded suites, label tsan)" OFF)
 
+# Unity builds for the libraries and the command whose files share heavy headers (CLI11, nlohmann_json,
+# Eigen). CLI11 is header-only and its inline functions cost ~9 s of -O3 in every file that builds a
+# CLI::App (Debian's 2.3 has no compiled mode), so the `maif` command's ten files as two batches take
+# 42 s of CPU instead of 114 s; maif_app, maif_nets, maif_loop and maif_plant drop from 162 s to 94 s
+# (README, "Build time"). MAIF_UNITY_BUILD=OFF compiles file by file, for finer incremental rebuilds.
+option(MAIF_UNITY_BUILD "Compile the app, nets and plant libraries and the maif command as unity batches" ON)
+function(maif_unity_build target batch_size)
+  if(MAIF_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${batch_size})
+  endif()
+endfunction()
+
 # Warnings apply to our own targets only (through this interface library), never to system headers.
 add_library(maif_warnings INTERFACE)
 target_compile_options(maif_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${MAIF_WERROR}>:-Werror>)

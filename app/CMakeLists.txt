@@ -13,6 +13,7 @@ add_library(maif_loop STATIC
   closed_loop.cpp
   loop_faults.cpp
   reach_tasks.cpp)
+maif_unity_build(maif_loop 8)  # one batch
 target_include_directories(maif_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(maif_loop
   PUBLIC maif_plant maif_camera maif_kernel maif_nets Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -29,6 +30,7 @@ add_library(maif_app STATIC
   report_runner.cpp
   report_store.cpp
   sim_loop.cpp)
+maif_unity_build(maif_app 5)  # two batches
 target_include_directories(maif_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(maif_app
   PUBLIC maif_loop maif_app_reports maif_plant maif_camera maif_kernel maif_nets Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -64,6 +66,7 @@ add_executable(maif
   mvae_eval_command.cpp
   dataset_stats_command.cpp
   golden_command.cpp)
+maif_unity_build(maif 5)  # two batches: CLI11 compiled twice instead of ten times
 target_link_libraries(maif PRIVATE maif_warnings maif_app CLI11::CLI11 maif_golden_tool maif_c_fixture32)
 if(TARGET maif_c_mvae128)
   target_link_libraries(maif PRIVATE maif_c_mvae128)

@@ -32,6 +32,7 @@ add_library(maif_nets
   src/trainer.cpp
   src/toy_arm.cpp
   src/evaluation.cpp)
+maif_unity_build(maif_nets 7)  # two batches (CMakeLists.txt, MAIF_UNITY_BUILD)
 target_include_directories(maif_nets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(maif_nets
   PUBLIC maif_nets_architecture maif_atomic_file Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads

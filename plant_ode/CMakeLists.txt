@@ -16,6 +16,7 @@ add_library(maif_plant
   src/rigid_body_model.cpp
   src/plant.cpp
   src/gaussian_noise.cpp)
+maif_unity_build(maif_plant 8)  # one batch
 target_include_directories(maif_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(maif_plant
   PUBLIC Eigen3::Eigen
