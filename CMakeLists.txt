@@ -24,7 +24,7 @@ option(MAIF_TSAN "Build with ThreadSanitizer (the threaded suites, label tsan)" 
 # Eigen). CLI11 is header-only and its inline functions cost ~9 s of -O3 in every file that builds a
 # CLI::App (Debian's 2.3 has no compiled mode), so the `maif` command's ten files as two batches take
 # 42 s of CPU instead of 114 s; maif_app, maif_nets, maif_loop and maif_plant drop from 162 s to 94 s
-# (README, "Build time"). MAIF_UNITY_BUILD=OFF compiles file by file, for finer incremental rebuilds.
+# (README, "Set-up"). MAIF_UNITY_BUILD=OFF compiles file by file, for finer incremental rebuilds.
 option(MAIF_UNITY_BUILD "Compile the app, nets and plant libraries and the maif command as unity batches" ON)
 function(maif_unity_build target batch_size)
   if(MAIF_UNITY_BUILD)

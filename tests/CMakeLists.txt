@@ -18,6 +18,7 @@ include(doctest)  # doctest_discover_tests (Debian's doctest-dev)
 function(maif_add_doctest)
   cmake_parse_arguments(T "PER_CASE" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
+  maif_unity_build(${T_NAME} 8)  # a suite's files share doctest, Eigen and the kernel's headers
   target_link_libraries(${T_NAME} PRIVATE maif_warnings maif_test_support ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE MAIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MAIF_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -12,7 +12,7 @@
 
 namespace {
 
-nlohmann::json sim(const std::string& name, const std::string& args) {
+nlohmann::json vision_sim(const std::string& name, const std::string& args) {
   return maif::test::run_sim("maif_vision_" + name, "--plots off " + args);
 }
 
@@ -21,8 +21,8 @@ double final_ee_error(const nlohmann::json& s, int goal = 0) { return s["goals"]
 }  // namespace
 
 TEST_CASE("covering the camera makes MAIF's sequence less exact, and both still reach every goal") {
-  const auto seeing = sim("seeing", "--controller maif --task sequence");
-  const auto covered = sim("covered", "--controller maif --task sequence --occlusion on");
+  const auto seeing = vision_sim("seeing", "--controller maif --task sequence");
+  const auto covered = vision_sim("covered", "--controller maif --task sequence --occlusion on");
   double mean_seeing = 0, mean_covered = 0;
   for (int g = 0; g < 5; ++g) {
     CHECK(final_ee_error(seeing, g) < 0.01);
@@ -44,9 +44,9 @@ TEST_CASE("covering the camera makes MAIF's sequence less exact, and both still 
 // against 94.5 and 96.4 mm mean, README, "MAIF"). The issue's 3x is not reached and not asserted.
 TEST_CASE("encoder bias: MAIF with the visual action ends closer to the true goal than PAIF and than occluded MAIF") {
   const std::string task = "--task goal --q-goal 1.0,0.5,0,-2.0,0,2.5,0 --goal-time 4 --q-bias 0.1,0.1,0,0,0,0,0 ";
-  const auto seeing = sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");
-  const auto covered = sim("bias_covered", task + "--controller maif --maif-k-a-v 30 --occlusion on");
-  const auto paif = sim("bias_paif", task + "--controller paif");
+  const auto seeing = vision_sim("bias_seeing", task + "--controller maif --maif-k-a-v 30");
+  const auto covered = vision_sim("bias_covered", task + "--controller maif --maif-k-a-v 30 --occlusion on");
+  const auto paif = vision_sim("bias_paif", task + "--controller paif");
   const double e_seeing = final_ee_error(seeing), e_covered = final_ee_error(covered), e_paif = final_ee_error(paif);
   CAPTURE(e_seeing);
   CAPTURE(e_covered);

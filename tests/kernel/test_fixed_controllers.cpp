@@ -21,7 +21,7 @@ using Q = maif::kernel::Q15_16;
 
 namespace {
 
-constexpr JointVector<double, 7> kGoal = {0.5, -0.3, 0.2, -0.4, 0.6, 0.3, -0.5};
+constexpr JointVector<double, 7> kFixedGoal = {0.5, -0.3, 0.2, -0.4, 0.6, 0.3, -0.5};
 
 template <class T>
 JointVector<T, 7> convert(const JointVector<double, 7>& v) {
@@ -55,7 +55,7 @@ maif::kernel::PaifParameters<double, 7> as_q_rounds_them(maif::kernel::PaifParam
   return p;
 }
 
-double max_abs_diff(const JointVector<double, 7>& a, const JointVector<double, 7>& b) {
+double max_abs_diff_fixed(const JointVector<double, 7>& a, const JointVector<double, 7>& b) {
   double m = 0.0;
   for (std::size_t i = 0; i < 7; ++i) m = std::max(m, std::abs(a[i] - b[i]));
   return m;
@@ -80,12 +80,12 @@ TEST_CASE("Q15.16 PAIF: same sensor stream as the double PAIF's closed loop, tor
   paif_q.reset(sq, plant.sensors<Q>());
   double worst = 0.0, worst_exact = 0.0, worst_energy = 0.0;
   for (int k = 0; k < 10000; ++k) {  // 10 s: the reach and the settling under the load
-    const auto od = paif_same.step(s_same, quantised(plant.sensors<double>()), quantised(kGoal));
-    const auto oe = paif_d.step(s_exact, plant.sensors<double>(), kGoal);
-    const auto oq = paif_q.step(sq, plant.sensors<Q>(), convert<Q>(kGoal));
+    const auto od = paif_same.step(s_same, quantised(plant.sensors<double>()), quantised(kFixedGoal));
+    const auto oe = paif_d.step(s_exact, plant.sensors<double>(), kFixedGoal);
+    const auto oq = paif_q.step(sq, plant.sensors<Q>(), convert<Q>(kFixedGoal));
     REQUIRE_FALSE(oq.status.fault());
-    worst = std::max(worst, max_abs_diff(od.torque, to_double(oq.torque)));
-    worst_exact = std::max(worst_exact, max_abs_diff(oe.torque, to_double(oq.torque)));
+    worst = std::max(worst, max_abs_diff_fixed(od.torque, to_double(oq.torque)));
+    worst_exact = std::max(worst_exact, max_abs_diff_fixed(oe.torque, to_double(oq.torque)));
     worst_energy = std::max(worst_energy, std::abs(od.free_energy - double(oq.free_energy)));
     plant.advance(oe.torque);
   }
@@ -109,14 +109,14 @@ TEST_CASE("Q15.16 PAIF closes the loop: goal within 1 mrad and load absorbed, li
   int faults = 0;
   double worst_track = 0.0;
   for (int k = 0; k < 30000; ++k) {
-    out = paif_q.step(state, plant.sensors<Q>(), convert<Q>(kGoal));
+    out = paif_q.step(state, plant.sensors<Q>(), convert<Q>(kFixedGoal));
     faults += out.status.fault() ? 1 : 0;
     plant.advance(to_double(out.torque));
-    plant_d.advance(paif_d.step(sd, plant_d.sensors<double>(), kGoal).torque);
-    worst_track = std::max(worst_track, max_abs_diff(plant.q, plant_d.q));
+    plant_d.advance(paif_d.step(sd, plant_d.sensors<double>(), kFixedGoal).torque);
+    worst_track = std::max(worst_track, max_abs_diff_fixed(plant.q, plant_d.q));
   }
-  const double q_error = max_abs_diff(plant.q, kGoal);
-  const double load_error = max_abs_diff(to_double(out.torque), kLoad);
+  const double q_error = max_abs_diff_fixed(plant.q, kFixedGoal);
+  const double load_error = max_abs_diff_fixed(to_double(out.torque), kLoad);
   MESSAGE("PAIF Q15.16 after 30 s: max |q - q_d| = " << q_error << " rad, max |tau - load| = " << load_error
                                                     << " N m; largest distance from the double loop " << worst_track
                                                     << " rad");
@@ -143,12 +143,12 @@ TEST_CASE("Q15.16 BPC: torque equal to double's on the same inputs, within 10 mN
     bq.reset(sq, plant.sensors<Q>());
     double worst_same = 0.0, worst_raw = 0.0;
     for (int k = 0; k < 3000; ++k) {
-      const auto od = bd.step(sd, quantised(plant.sensors<double>()), quantised(kGoal));
-      const auto od_raw = bd.step(sd_raw, plant.sensors<double>(), kGoal);
-      const auto oq = bq.step(sq, plant.sensors<Q>(), convert<Q>(kGoal));
+      const auto od = bd.step(sd, quantised(plant.sensors<double>()), quantised(kFixedGoal));
+      const auto od_raw = bd.step(sd_raw, plant.sensors<double>(), kFixedGoal);
+      const auto oq = bq.step(sq, plant.sensors<Q>(), convert<Q>(kFixedGoal));
       REQUIRE_FALSE(oq.status.fault());
-      worst_same = std::max(worst_same, max_abs_diff(od.torque, to_double(oq.torque)));
-      worst_raw = std::max(worst_raw, max_abs_diff(od_raw.torque, to_double(oq.torque)));
+      worst_same = std::max(worst_same, max_abs_diff_fixed(od.torque, to_double(oq.torque)));
+      worst_raw = std::max(worst_raw, max_abs_diff_fixed(od_raw.torque, to_double(oq.torque)));
       plant.advance(od_raw.torque);
     }
     MESSAGE("BPC Q15.16 (goal filter " << tau << " s) vs double: same inputs " << worst_same
@@ -192,19 +192,19 @@ TEST_CASE("Q15.16 faults: an unrepresentable sample or an overflow in the law ho
   maif::kernel::PaifState<Q, 7> state;
   DecoupledJoints plant;
   paif_q.reset(state, plant.sensors<Q>());
-  for (int k = 0; k < 50; ++k) paif_q.step(state, plant.sensors<Q>(), convert<Q>(kGoal));
+  for (int k = 0; k < 50; ++k) paif_q.step(state, plant.sensors<Q>(), convert<Q>(kFixedGoal));
   const auto before = state;
   const auto held = state.safety.last_torque;
 
   auto sensors = plant.sensors<Q>();
   sensors.qdot[2] = Q(1e6);  // outside Q15.16: the conversion gives the marker, as NaN would be
-  auto out = paif_q.step(state, sensors, convert<Q>(kGoal));
+  auto out = paif_q.step(state, sensors, convert<Q>(kFixedGoal));
   CHECK(out.status.non_finite_input);
   CHECK(out.torque == held);
 
   sensors = plant.sensors<Q>();
   sensors.qdot[2] = Q(30000);  // representable, but e_qdot^2 overflows inside the law
-  out = paif_q.step(state, sensors, convert<Q>(kGoal));
+  out = paif_q.step(state, sensors, convert<Q>(kFixedGoal));
   CHECK(out.status.non_finite_command);
   CHECK_FALSE(out.status.non_finite_input);
   CHECK(out.torque == held);
@@ -213,12 +213,12 @@ TEST_CASE("Q15.16 faults: an unrepresentable sample or an overflow in the law ho
     CHECK(state.action[i].raw() == before.action[i].raw());
   }
   // And the next good sample continues from the committed state.
-  out = paif_q.step(state, plant.sensors<Q>(), convert<Q>(kGoal));
+  out = paif_q.step(state, plant.sensors<Q>(), convert<Q>(kFixedGoal));
   CHECK_FALSE(out.status.fault());
 
   maif::kernel::BpcState<Q, 7> bs;
   bpc_q.reset(bs, plant.sensors<Q>());
-  auto far = convert<Q>(kGoal);
+  auto far = convert<Q>(kFixedGoal);
   far[0] = Q(100);  // K e = 6e4 > 2^15: overflow of the law, not a saturated torque
   CHECK(bpc_q.step(bs, plant.sensors<Q>(), far).status.non_finite_command);
 }

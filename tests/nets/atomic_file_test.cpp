@@ -20,14 +20,14 @@ using namespace maif;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
+fs::path atomic_scratch(const std::string& name) {
   const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
 }
 
-std::string slurp(const fs::path& p) {
+std::string atomic_slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
@@ -46,19 +46,19 @@ nets::SafetensorsFile big_file(int version) {
 }  // namespace
 
 TEST_CASE("write_file_atomically replaces the file and leaves no temporary behind") {
-  const fs::path dir = scratch("atomic_basic");
+  const fs::path dir = atomic_scratch("atomic_basic");
   write_file_atomically(dir / "a.txt", std::string_view("first"));
   write_file_atomically(dir / "a.txt", std::string_view("second, longer"));
-  CHECK(slurp(dir / "a.txt") == "second, longer");
+  CHECK(atomic_slurp(dir / "a.txt") == "second, longer");
   write_file_atomically(dir / "b.txt", std::string_view("fast"), FileSync::rename_only);
-  CHECK(slurp(dir / "b.txt") == "fast");
+  CHECK(atomic_slurp(dir / "b.txt") == "fast");
   CHECK(files_in(dir) == 2);
   CHECK_THROWS_WITH_AS(write_file_atomically(dir / "missing" / "c.txt", std::string_view("x")),
                        doctest::Contains("cannot write"), FileWriteError);
 }
 
 TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was") {
-  const fs::path dir = scratch("atomic_abandon");
+  const fs::path dir = atomic_scratch("atomic_abandon");
   write_file_atomically(dir / "out.csv", std::string_view("old"));
   {
     AtomicFile f(dir / "out.csv");
@@ -66,7 +66,7 @@ TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was
     CHECK(f.temporary().parent_path() == dir);
     CHECK(f.temporary() != f.target());
   }  // an exception or early return: no commit
-  CHECK(slurp(dir / "out.csv") == "old");
+  CHECK(atomic_slurp(dir / "out.csv") == "old");
   CHECK(files_in(dir) == 1);
   AtomicFile never_written(dir / "other.csv");
   CHECK_THROWS_AS(never_written.commit(), FileWriteError);
@@ -74,7 +74,7 @@ TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was
 }
 
 TEST_CASE("a writer killed at random moments never leaves a half file under the name") {
-  const fs::path dir = scratch("atomic_kill");
+  const fs::path dir = atomic_scratch("atomic_kill");
   const std::string target = (dir / "weights.safetensors").string();
   nets::write_safetensors(target, big_file(0));
   int versions_seen_new = 0;

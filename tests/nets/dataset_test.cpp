@@ -37,7 +37,7 @@ std::string dataset_error(const fs::path& dir) {
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool dataset_text_contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -73,12 +73,12 @@ TEST_CASE(".npy files have numpy's layout") {
   const std::string head(reinterpret_cast<const char*>(bytes.data()), 10 + 118);
   CHECK(head.substr(1, 5) == "NUMPY");
   CHECK((bytes.size() - sizeof v) % 64 == 0);  // data starts 64-byte aligned
-  CHECK(contains(head, "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }"));
+  CHECK(dataset_text_contains(head, "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }"));
   const NpyArray a = decode_npy(bytes, "x");
   CHECK(a.shape == std::vector<std::int64_t>{3, 2});
   CHECK(std::memcmp(a.data.data(), v, sizeof v) == 0);
   const auto one = encode_npy(NpyType::uint8, {4}, "abcd", 4);
-  CHECK(contains(std::string(reinterpret_cast<const char*>(one.data()), one.size()), "'shape': (4,), }"));
+  CHECK(dataset_text_contains(std::string(reinterpret_cast<const char*>(one.data()), one.size()), "'shape': (4,), }"));
 }
 
 TEST_CASE("dataset round-trips and its checksum is that of the three array files") {
@@ -118,54 +118,54 @@ TEST_CASE("corrupt datasets are rejected with clear errors") {
   CHECK(dataset_error(dir).empty());
 
   dump(dir / "q.npy", "\x93NUMPZ" + q.substr(6));
-  CHECK(contains(dataset_error(dir), "bad magic"));
+  CHECK(dataset_text_contains(dataset_error(dir), "bad magic"));
   restore();
   dump(dir / "q.npy", q.substr(0, q.size() - 4));
-  CHECK(contains(dataset_error(dir), "truncated"));
+  CHECK(dataset_text_contains(dataset_error(dir), "truncated"));
   restore();
   std::string f8 = q;
   f8.replace(f8.find("<f4"), 3, "<f8");
   dump(dir / "q.npy", f8);
-  CHECK(contains(dataset_error(dir), "unsupported npy dtype '<f8'"));
+  CHECK(dataset_text_contains(dataset_error(dir), "unsupported npy dtype '<f8'"));
   restore();
   std::string fortran = q;
   fortran.replace(fortran.find("False"), 5, "True ");
   dump(dir / "q.npy", fortran);
-  CHECK(contains(dataset_error(dir), "Fortran"));
+  CHECK(dataset_text_contains(dataset_error(dir), "Fortran"));
   restore();
   std::string garbled = q;
   garbled.replace(garbled.find("'shape': ("), 10, "'shape': [");
   dump(dir / "q.npy", garbled);
-  CHECK(contains(dataset_error(dir), "malformed npy shape"));
+  CHECK(dataset_text_contains(dataset_error(dir), "malformed npy shape"));
   restore();
   // Wrong shape: images of another size, re-encoded consistently.
   const auto other = encode_npy(NpyType::uint8, {10, 8, 9}, std::string(720, 'x').data(), 720);
   dump(dir / "images.npy", std::string(reinterpret_cast<const char*>(other.data()), other.size()));
-  CHECK(contains(dataset_error(dir), "images.npy has shape (10, 8, 9), meta.json says (10, 8, 8)"));
+  CHECK(dataset_text_contains(dataset_error(dir), "images.npy has shape (10, 8, 9), meta.json says (10, 8, 8)"));
   restore();
   std::string count = meta;
   count.replace(count.find("\"samples\": 10"), 13, "\"samples\": 11");
   dump(dir / "meta.json", count);
-  CHECK(contains(dataset_error(dir), "q.npy has shape (10, 7), meta.json says (11, 7)"));
+  CHECK(dataset_text_contains(dataset_error(dir), "q.npy has shape (10, 7), meta.json says (11, 7)"));
   restore();
   std::string flipped = images;
   flipped.back() = static_cast<char>(flipped.back() ^ 1);
   dump(dir / "images.npy", flipped);
-  CHECK(contains(dataset_error(dir), "checksum mismatch"));
+  CHECK(dataset_text_contains(dataset_error(dir), "checksum mismatch"));
   restore();
   dump(dir / "meta.json", "{\"format\": \"maif-babble-1\"");
-  CHECK(contains(dataset_error(dir), "not valid JSON"));
+  CHECK(dataset_text_contains(dataset_error(dir), "not valid JSON"));
   dump(dir / "meta.json", "{\"format\": \"maif-babble-1\"}");
-  CHECK(contains(dataset_error(dir), "lacks a required field"));
+  CHECK(dataset_text_contains(dataset_error(dir), "lacks a required field"));
   restore();
   // A NaN joint angle, with the checksum updated so that only the value is wrong.
   Dataset bad = read_dataset(dir.string());
   bad.q[3] = std::numeric_limits<float>::quiet_NaN();
   const fs::path nan_dir = scratch("dataset_nan");
   write_dataset(nan_dir.string(), bad);
-  CHECK(contains(dataset_error(nan_dir), "q.npy contains NaN or Inf"));
+  CHECK(dataset_text_contains(dataset_error(nan_dir), "q.npy contains NaN or Inf"));
   fs::remove(dir / "qdot.npy");
-  CHECK(contains(dataset_error(dir), "cannot open"));
+  CHECK(dataset_text_contains(dataset_error(dir), "cannot open"));
 }
 
 TEST_CASE("fuzz_npy regressions: a shape whose element count wraps around 2**64 is rejected") {
