@@ -12,13 +12,17 @@ add_custom_target(maif_tsan_suites)  # what the ThreadSanitizer tree builds (MAI
 include(doctest)  # doctest_discover_tests (Debian's doctest-dev)
 
 # maif_add_doctest(NAME name SOURCES ... LIBS ... LABELS ... [PER_CASE])
+# FILE_BY_FILE: no unity batch (MAIF_UNITY_BUILD), for suites whose files each instantiate the kernel on
+# whole models: one batch would gain no parse and serialise a kernel header's rebuild (60 s bound).
 # PER_CASE: one ctest test per doctest test case (listed from the built executable), so that a suite
 # of long closed-loop runs spreads over the cores under `ctest -j` instead of running as one process.
 # Its test-case names must not contain ';' (a CMake list separator).
 function(maif_add_doctest)
-  cmake_parse_arguments(T "PER_CASE" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "PER_CASE;FILE_BY_FILE" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
-  maif_unity_build(${T_NAME} 8)  # a suite's files share doctest, Eigen and the kernel's headers
+  if(NOT T_FILE_BY_FILE)
+    maif_unity_build(${T_NAME} 8)  # a suite's files share doctest, Eigen and the kernel's headers
+  endif()
   target_link_libraries(${T_NAME} PRIVATE maif_warnings maif_test_support ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE MAIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MAIF_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -7,7 +7,7 @@
 # tested here; maif_model_tests below runs the same kernel built with the default flags.
 maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_model_contract.cpp
   LIBS maif_kernel_fast maif_nets_architecture
-  LABELS sanitize)
+  LABELS sanitize FILE_BY_FILE)
 
 # The kernel with both generated models side by side, against the trainer's layers; the no-exceptions build.
 add_library(maif_no_exceptions_maif STATIC no_exceptions_maif.cpp)
@@ -18,7 +18,7 @@ target_link_libraries(maif_no_exceptions_maif PRIVATE maif_warnings maif_model_m
 # Not in the ASan+UBSan tree: the two full-size models make it the slowest suite there (31 s of a
 # 35 s sanitizer run, plus their build); the same kernel templates run under the sanitizers on the
 # small fixtures of maif_layer_tests (every layer kind, both paths, the MAIF step).
-maif_add_doctest(NAME maif_model_tests
+maif_add_doctest(NAME maif_model_tests FILE_BY_FILE
   SOURCES test_decoder_vs_trainer.cpp test_maif_step.cpp test_no_exceptions_maif.cpp
   LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_no_exceptions_maif)
 
