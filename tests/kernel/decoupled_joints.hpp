@@ -2,6 +2,8 @@
 // The test-local plant the kernel's closed-loop tests run against (test_closed_loop.cpp, the
 // fixed-point tests): seven decoupled joints, each a rigid inertia with viscous damping (Gazebo's URDF
 // joint damping 1 N m s/rad) under a constant load that stands in for gravity, semi-implicit Euler.
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 
 #include "maif/kernel/joint_types.hpp"
@@ -45,5 +47,12 @@ struct DecoupledJoints {
     return s;
   }
 };
+
+// The largest per-joint difference of two joint vectors (torques, angles).
+inline double max_abs_diff(const JointVector<double, 7>& a, const JointVector<double, 7>& b) {
+  double m = 0.0;
+  for (std::size_t i = 0; i < 7; ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
 
 }  // namespace maif::test

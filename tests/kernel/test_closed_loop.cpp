@@ -17,16 +17,12 @@ using maif::kernel::panda_joint_limits;
 
 using maif::test::DecoupledJoints;
 using maif::test::kLoad;
+using maif::test::max_abs_diff;
 
 namespace {
 
 constexpr JointVector<double, 7> kGoal = {0.5, -0.3, 0.2, -0.4, 0.6, 0.3, -0.5};
 
-double max_abs_diff(const JointVector<double, 7>& a, const JointVector<double, 7>& b) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < 7; ++i) m = std::max(m, std::abs(a[i] - b[i]));
-  return m;
-}
 
 }  // namespace
 

@@ -17,6 +17,7 @@ using maif::kernel::JointVector;
 using maif::kernel::panda_joint_limits;
 using maif::test::DecoupledJoints;
 using maif::test::kLoad;
+using maif::test::max_abs_diff;
 using Q = maif::kernel::Q15_16;
 
 namespace {
@@ -55,11 +56,6 @@ maif::kernel::PaifParameters<double, 7> as_q_rounds_them(maif::kernel::PaifParam
   return p;
 }
 
-double max_abs_diff_fixed(const JointVector<double, 7>& a, const JointVector<double, 7>& b) {
-  double m = 0.0;
-  for (std::size_t i = 0; i < 7; ++i) m = std::max(m, std::abs(a[i] - b[i]));
-  return m;
-}
 
 const maif::kernel::Paif<double, 7> paif_d(maif::kernel::PaifParameters<double, 7>{}, panda_joint_limits<double>());
 const maif::kernel::Paif<Q, 7> paif_q(maif::kernel::PaifParameters<Q, 7>{}, panda_joint_limits<Q>());
@@ -84,8 +80,8 @@ TEST_CASE("Q15.16 PAIF: same sensor stream as the double PAIF's closed loop, tor
     const auto oe = paif_d.step(s_exact, plant.sensors<double>(), kFixedGoal);
     const auto oq = paif_q.step(sq, plant.sensors<Q>(), convert<Q>(kFixedGoal));
     REQUIRE_FALSE(oq.status.fault());
-    worst = std::max(worst, max_abs_diff_fixed(od.torque, to_double(oq.torque)));
-    worst_exact = std::max(worst_exact, max_abs_diff_fixed(oe.torque, to_double(oq.torque)));
+    worst = std::max(worst, max_abs_diff(od.torque, to_double(oq.torque)));
+    worst_exact = std::max(worst_exact, max_abs_diff(oe.torque, to_double(oq.torque)));
     worst_energy = std::max(worst_energy, std::abs(od.free_energy - double(oq.free_energy)));
     plant.advance(oe.torque);
   }
@@ -113,10 +109,10 @@ TEST_CASE("Q15.16 PAIF closes the loop: goal within 1 mrad and load absorbed, li
     faults += out.status.fault() ? 1 : 0;
     plant.advance(to_double(out.torque));
     plant_d.advance(paif_d.step(sd, plant_d.sensors<double>(), kFixedGoal).torque);
-    worst_track = std::max(worst_track, max_abs_diff_fixed(plant.q, plant_d.q));
+    worst_track = std::max(worst_track, max_abs_diff(plant.q, plant_d.q));
   }
-  const double q_error = max_abs_diff_fixed(plant.q, kFixedGoal);
-  const double load_error = max_abs_diff_fixed(to_double(out.torque), kLoad);
+  const double q_error = max_abs_diff(plant.q, kFixedGoal);
+  const double load_error = max_abs_diff(to_double(out.torque), kLoad);
   MESSAGE("PAIF Q15.16 after 30 s: max |q - q_d| = " << q_error << " rad, max |tau - load| = " << load_error
                                                     << " N m; largest distance from the double loop " << worst_track
                                                     << " rad");
@@ -147,8 +143,8 @@ TEST_CASE("Q15.16 BPC: torque equal to double's on the same inputs, within 10 mN
       const auto od_raw = bd.step(sd_raw, plant.sensors<double>(), kFixedGoal);
       const auto oq = bq.step(sq, plant.sensors<Q>(), convert<Q>(kFixedGoal));
       REQUIRE_FALSE(oq.status.fault());
-      worst_same = std::max(worst_same, max_abs_diff_fixed(od.torque, to_double(oq.torque)));
-      worst_raw = std::max(worst_raw, max_abs_diff_fixed(od_raw.torque, to_double(oq.torque)));
+      worst_same = std::max(worst_same, max_abs_diff(od.torque, to_double(oq.torque)));
+      worst_raw = std::max(worst_raw, max_abs_diff(od_raw.torque, to_double(oq.torque)));
       plant.advance(od_raw.torque);
     }
     MESSAGE("BPC Q15.16 (goal filter " << tau << " s) vs double: same inputs " << worst_same

@@ -14,23 +14,12 @@
 
 #include "maif/atomic_file.hpp"
 #include "maif/nets/safetensors.hpp"
+#include "test_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace maif;
 
 namespace {
-
-fs::path atomic_scratch(const std::string& name) {
-  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-std::string atomic_slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 std::size_t files_in(const fs::path& dir) {
   return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), fs::directory_iterator()));
@@ -46,19 +35,19 @@ nets::SafetensorsFile big_file(int version) {
 }  // namespace
 
 TEST_CASE("write_file_atomically replaces the file and leaves no temporary behind") {
-  const fs::path dir = atomic_scratch("atomic_basic");
+  const fs::path dir = maif::test::fresh_build_scratch("atomic_basic");
   write_file_atomically(dir / "a.txt", std::string_view("first"));
   write_file_atomically(dir / "a.txt", std::string_view("second, longer"));
-  CHECK(atomic_slurp(dir / "a.txt") == "second, longer");
+  CHECK(maif::test::read_bytes(dir / "a.txt") == "second, longer");
   write_file_atomically(dir / "b.txt", std::string_view("fast"), FileSync::rename_only);
-  CHECK(atomic_slurp(dir / "b.txt") == "fast");
+  CHECK(maif::test::read_bytes(dir / "b.txt") == "fast");
   CHECK(files_in(dir) == 2);
   CHECK_THROWS_WITH_AS(write_file_atomically(dir / "missing" / "c.txt", std::string_view("x")),
                        doctest::Contains("cannot write"), FileWriteError);
 }
 
 TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was") {
-  const fs::path dir = atomic_scratch("atomic_abandon");
+  const fs::path dir = maif::test::fresh_build_scratch("atomic_abandon");
   write_file_atomically(dir / "out.csv", std::string_view("old"));
   {
     AtomicFile f(dir / "out.csv");
@@ -66,7 +55,7 @@ TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was
     CHECK(f.temporary().parent_path() == dir);
     CHECK(f.temporary() != f.target());
   }  // an exception or early return: no commit
-  CHECK(atomic_slurp(dir / "out.csv") == "old");
+  CHECK(maif::test::read_bytes(dir / "out.csv") == "old");
   CHECK(files_in(dir) == 1);
   AtomicFile never_written(dir / "other.csv");
   CHECK_THROWS_AS(never_written.commit(), FileWriteError);
@@ -74,7 +63,7 @@ TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was
 }
 
 TEST_CASE("a writer killed at random moments never leaves a half file under the name") {
-  const fs::path dir = atomic_scratch("atomic_kill");
+  const fs::path dir = maif::test::fresh_build_scratch("atomic_kill");
   const std::string target = (dir / "weights.safetensors").string();
   nets::write_safetensors(target, big_file(0));
   int versions_seen_new = 0;

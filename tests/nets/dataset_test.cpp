@@ -11,6 +11,7 @@
 #include "maif/nets/npy.hpp"
 #include "maif/nets/sha256.hpp"
 #include "maif/nets/toy_arm.hpp"
+#include "test_files.hpp"
 
 using namespace maif::nets;
 namespace fs = std::filesystem;
@@ -19,13 +20,6 @@ namespace {
 
 std::string sha(const std::string& s) {
   return sha256_hex(std::span<const std::byte>(reinterpret_cast<const std::byte*>(s.data()), s.size()));
-}
-
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(MAIF_BINARY_DIR) / "test_scratch" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
 }
 
 std::string dataset_error(const fs::path& dir) {
@@ -37,12 +31,7 @@ std::string dataset_error(const fs::path& dir) {
   return "";
 }
 
-bool dataset_text_contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
 void dump(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary | std::ios::trunc) << s; }
 
 }  // namespace
@@ -73,19 +62,19 @@ TEST_CASE(".npy files have numpy's layout") {
   const std::string head(reinterpret_cast<const char*>(bytes.data()), 10 + 118);
   CHECK(head.substr(1, 5) == "NUMPY");
   CHECK((bytes.size() - sizeof v) % 64 == 0);  // data starts 64-byte aligned
-  CHECK(dataset_text_contains(head, "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }"));
+  CHECK(maif::test::contains(head, "{'descr': '<f4', 'fortran_order': False, 'shape': (3, 2), }"));
   const NpyArray a = decode_npy(bytes, "x");
   CHECK(a.shape == std::vector<std::int64_t>{3, 2});
   CHECK(std::memcmp(a.data.data(), v, sizeof v) == 0);
   const auto one = encode_npy(NpyType::uint8, {4}, "abcd", 4);
-  CHECK(dataset_text_contains(std::string(reinterpret_cast<const char*>(one.data()), one.size()), "'shape': (4,), }"));
+  CHECK(maif::test::contains(std::string(reinterpret_cast<const char*>(one.data()), one.size()), "'shape': (4,), }"));
 }
 
 TEST_CASE("dataset round-trips and its checksum is that of the three array files") {
   Dataset d = make_toy_arm_dataset(20, 16, 12, 3);
   d.meta["seed"] = 3;
   d.meta["camera"] = {{"fov_deg", 60}};
-  const fs::path dir = scratch("dataset_roundtrip");
+  const fs::path dir = maif::test::fresh_build_scratch("dataset_roundtrip");
   write_dataset(dir.string(), d);
   const Dataset back = read_dataset(dir.string());
   CHECK(back.size() == 20);
@@ -95,21 +84,21 @@ TEST_CASE("dataset round-trips and its checksum is that of the three array files
   CHECK(back.qdot == d.qdot);
   CHECK(back.images == d.images);
   CHECK(back.meta["camera"]["fov_deg"] == 60);
-  CHECK(back.sha256 == sha(slurp(dir / "q.npy") + slurp(dir / "qdot.npy") + slurp(dir / "images.npy")));
+  CHECK(back.sha256 == sha(maif::test::read_bytes(dir / "q.npy") + maif::test::read_bytes(dir / "qdot.npy") + maif::test::read_bytes(dir / "images.npy")));
   // Writing the same data again gives the same bytes.
-  const fs::path again = scratch("dataset_roundtrip_again");
+  const fs::path again = maif::test::fresh_build_scratch("dataset_roundtrip_again");
   Dataset d2 = make_toy_arm_dataset(20, 16, 12, 3);
   d2.meta["seed"] = 3;
   d2.meta["camera"] = {{"fov_deg", 60}};
   write_dataset(again.string(), d2);
-  for (const char* f : {"q.npy", "qdot.npy", "images.npy", "meta.json"}) CHECK(slurp(dir / f) == slurp(again / f));
+  for (const char* f : {"q.npy", "qdot.npy", "images.npy", "meta.json"}) CHECK(maif::test::read_bytes(dir / f) == maif::test::read_bytes(again / f));
 }
 
 TEST_CASE("corrupt datasets are rejected with clear errors") {
   Dataset d = make_toy_arm_dataset(10, 8, 8, 4);
-  const fs::path dir = scratch("dataset_corrupt");
+  const fs::path dir = maif::test::fresh_build_scratch("dataset_corrupt");
   write_dataset(dir.string(), d);
-  const std::string q = slurp(dir / "q.npy"), images = slurp(dir / "images.npy"), meta = slurp(dir / "meta.json");
+  const std::string q = maif::test::read_bytes(dir / "q.npy"), images = maif::test::read_bytes(dir / "images.npy"), meta = maif::test::read_bytes(dir / "meta.json");
   auto restore = [&] {
     dump(dir / "q.npy", q);
     dump(dir / "images.npy", images);
@@ -118,54 +107,54 @@ TEST_CASE("corrupt datasets are rejected with clear errors") {
   CHECK(dataset_error(dir).empty());
 
   dump(dir / "q.npy", "\x93NUMPZ" + q.substr(6));
-  CHECK(dataset_text_contains(dataset_error(dir), "bad magic"));
+  CHECK(maif::test::contains(dataset_error(dir), "bad magic"));
   restore();
   dump(dir / "q.npy", q.substr(0, q.size() - 4));
-  CHECK(dataset_text_contains(dataset_error(dir), "truncated"));
+  CHECK(maif::test::contains(dataset_error(dir), "truncated"));
   restore();
   std::string f8 = q;
   f8.replace(f8.find("<f4"), 3, "<f8");
   dump(dir / "q.npy", f8);
-  CHECK(dataset_text_contains(dataset_error(dir), "unsupported npy dtype '<f8'"));
+  CHECK(maif::test::contains(dataset_error(dir), "unsupported npy dtype '<f8'"));
   restore();
   std::string fortran = q;
   fortran.replace(fortran.find("False"), 5, "True ");
   dump(dir / "q.npy", fortran);
-  CHECK(dataset_text_contains(dataset_error(dir), "Fortran"));
+  CHECK(maif::test::contains(dataset_error(dir), "Fortran"));
   restore();
   std::string garbled = q;
   garbled.replace(garbled.find("'shape': ("), 10, "'shape': [");
   dump(dir / "q.npy", garbled);
-  CHECK(dataset_text_contains(dataset_error(dir), "malformed npy shape"));
+  CHECK(maif::test::contains(dataset_error(dir), "malformed npy shape"));
   restore();
   // Wrong shape: images of another size, re-encoded consistently.
   const auto other = encode_npy(NpyType::uint8, {10, 8, 9}, std::string(720, 'x').data(), 720);
   dump(dir / "images.npy", std::string(reinterpret_cast<const char*>(other.data()), other.size()));
-  CHECK(dataset_text_contains(dataset_error(dir), "images.npy has shape (10, 8, 9), meta.json says (10, 8, 8)"));
+  CHECK(maif::test::contains(dataset_error(dir), "images.npy has shape (10, 8, 9), meta.json says (10, 8, 8)"));
   restore();
   std::string count = meta;
   count.replace(count.find("\"samples\": 10"), 13, "\"samples\": 11");
   dump(dir / "meta.json", count);
-  CHECK(dataset_text_contains(dataset_error(dir), "q.npy has shape (10, 7), meta.json says (11, 7)"));
+  CHECK(maif::test::contains(dataset_error(dir), "q.npy has shape (10, 7), meta.json says (11, 7)"));
   restore();
   std::string flipped = images;
   flipped.back() = static_cast<char>(flipped.back() ^ 1);
   dump(dir / "images.npy", flipped);
-  CHECK(dataset_text_contains(dataset_error(dir), "checksum mismatch"));
+  CHECK(maif::test::contains(dataset_error(dir), "checksum mismatch"));
   restore();
   dump(dir / "meta.json", "{\"format\": \"maif-babble-1\"");
-  CHECK(dataset_text_contains(dataset_error(dir), "not valid JSON"));
+  CHECK(maif::test::contains(dataset_error(dir), "not valid JSON"));
   dump(dir / "meta.json", "{\"format\": \"maif-babble-1\"}");
-  CHECK(dataset_text_contains(dataset_error(dir), "lacks a required field"));
+  CHECK(maif::test::contains(dataset_error(dir), "lacks a required field"));
   restore();
   // A NaN joint angle, with the checksum updated so that only the value is wrong.
   Dataset bad = read_dataset(dir.string());
   bad.q[3] = std::numeric_limits<float>::quiet_NaN();
-  const fs::path nan_dir = scratch("dataset_nan");
+  const fs::path nan_dir = maif::test::fresh_build_scratch("dataset_nan");
   write_dataset(nan_dir.string(), bad);
-  CHECK(dataset_text_contains(dataset_error(nan_dir), "q.npy contains NaN or Inf"));
+  CHECK(maif::test::contains(dataset_error(nan_dir), "q.npy contains NaN or Inf"));
   fs::remove(dir / "qdot.npy");
-  CHECK(dataset_text_contains(dataset_error(dir), "cannot open"));
+  CHECK(maif::test::contains(dataset_error(dir), "cannot open"));
 }
 
 TEST_CASE("fuzz_npy regressions: a shape whose element count wraps around 2**64 is rejected") {

@@ -9,8 +9,10 @@
 
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/safetensors.hpp"
+#include "test_files.hpp"
 #include "tiny_architecture.hpp"
 
+using maif::test::contains;
 using namespace maif::nets;
 
 namespace {
@@ -48,7 +50,6 @@ std::string rejection(const std::vector<std::byte>& bytes) {
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 }  // namespace
 
