@@ -2,6 +2,7 @@
 // when the writer is killed at a random moment.
 #include <doctest/doctest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -62,33 +63,63 @@ TEST_CASE("an AtomicFile abandoned before commit() leaves the old file as it was
   CHECK_FALSE(fs::exists(dir / "other.csv"));
 }
 
+namespace {
+
+ino_t inode_of(const std::string& path) {
+  struct stat st {};
+  REQUIRE(stat(path.c_str(), &st) == 0);
+  return st.st_ino;
+}
+
+// Forks a writer that rewrites the 4 MB file (durably: fsync of file and directory) until killed.
+pid_t start_rewriter(const std::string& target) {
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    try {
+      for (int v = 1;; ++v) nets::write_safetensors(target, big_file(v));
+    } catch (...) {
+      _exit(1);
+    }
+  }
+  return child;
+}
+
+// Kills the writer and checks that what the name holds is one whole version; returns that version.
+int kill_and_check(pid_t child, const fs::path& dir, const std::string& target) {
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  CHECK(WIFSIGNALED(status));
+  const nets::SafetensorsFile f = nets::read_safetensors(target);  // throws on a half file
+  const int version = std::stoi(f.metadata.at("version"));
+  CHECK(f.tensors.at("w").values.front() == static_cast<float>(version));
+  CHECK(f.tensors.at("w").values.back() == static_cast<float>(version));
+  for (const auto& e : fs::directory_iterator(dir))  // the killed writer's leftover has another name
+    if (e.path().filename() != "weights.safetensors") fs::remove(e.path());
+  return version;
+}
+
+}  // namespace
+
 TEST_CASE("a writer killed at random moments never leaves a half file under the name") {
   const fs::path dir = maif::test::fresh_build_scratch("atomic_kill");
   const std::string target = (dir / "weights.safetensors").string();
   nets::write_safetensors(target, big_file(0));
-  int versions_seen_new = 0;
-  for (int trial = 0; trial < 12; ++trial) {
-    const pid_t child = fork();
-    REQUIRE(child >= 0);
-    if (child == 0) {  // rewrites the 4 MB file until killed
-      try {
-        for (int v = 1;; ++v) nets::write_safetensors(target, big_file(v));
-      } catch (...) {
-        _exit(1);
-      }
-    }
+  for (int trial = 0; trial < 12; ++trial) {  // kills at 3..80 ms: mid-write, mid-fsync or between files
+    const pid_t child = start_rewriter(target);
     std::this_thread::sleep_for(std::chrono::milliseconds(3 + 7 * trial));
-    kill(child, SIGKILL);
-    int status = 0;
-    waitpid(child, &status, 0);
-    CHECK(WIFSIGNALED(status));
-    const nets::SafetensorsFile f = nets::read_safetensors(target);  // throws on a half file
-    const int version = std::stoi(f.metadata.at("version"));
-    CHECK(f.tensors.at("w").values.front() == static_cast<float>(version));
-    CHECK(f.tensors.at("w").values.back() == static_cast<float>(version));
-    versions_seen_new += version > 0;
-    for (const auto& e : fs::directory_iterator(dir))  // the killed writer's leftover has another name
-      if (e.path().filename() != "weights.safetensors") fs::remove(e.path());
+    kill_and_check(child, dir, target);
   }
-  CHECK(versions_seen_new > 0);  // the writer did get to replace the file between kills
+  // A durable 4 MB write can take longer than the timed kills on a slow disk, so one more trial waits
+  // until the writer has replaced the file (a new inode under the name), then kills it mid-way through
+  // its next write: the name must hold a whole version the new writer wrote.
+  const ino_t inode_before = inode_of(target);
+  const pid_t child = start_rewriter(target);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (inode_of(target) == inode_before && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  CHECK(kill_and_check(child, dir, target) > 0);
+  CHECK(inode_of(target) != inode_before);  // the writer did replace the file between kills
 }
