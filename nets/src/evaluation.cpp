@@ -78,8 +78,8 @@ EvaluationReport evaluate_model(const TrainedModel& m, const Dataset& data, cons
           sensed(k, j) += static_cast<float>(rng.normal() * noise_sd / m.normalisation.q_std[static_cast<std::size_t>(k)]);
       }
     const Matrix<float>* none = nullptr;
-    both.add(encode(m.model, &b.image_input, &sensed), m, b, data, idx.data());
-    joints.add(encode(m.model, none, &sensed), m, b, data, idx.data());
+    both.add(encode(m.model, &b.image_input, &sensed, noise_sd), m, b, data, idx.data());
+    joints.add(encode(m.model, none, &sensed, noise_sd), m, b, data, idx.data());
     image.add(encode(m.model, &b.image_input, none), m, b, data, idx.data());
   }
   EvaluationReport r;

@@ -66,21 +66,59 @@ LossMeans loss_means(const LossSums& s, const Architecture& arch, double kl_weig
   return m;
 }
 
+namespace {
+
+// The proprioceptive encoder's input: the normalised joints, and for precision fusion one more row
+// holding each sample's sensor noise std [rad] (what the caller says its sensors have).
 template <class T>
-Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>* joints) {
+const Matrix<T>& proprio_input(const Architecture& arch, const Matrix<T>& joints, const std::vector<double>& noise_sd,
+                               Matrix<T>& storage) {
+  if (arch.fusion != Fusion::precision) return joints;
+  storage.resize(joints.rows() + 1, joints.cols());
+  storage.topRows(joints.rows()) = joints;
+  for (Eigen::Index j = 0; j < joints.cols(); ++j) storage(joints.rows(), j) = static_cast<T>(noise_sd[static_cast<std::size_t>(j)]);
+  return storage;
+}
+
+// Precision fusion of one latent value: z = w mu_q + (1 - w) mu_v, w = 1 / (1 + exp(lq - lv)), and the
+// fused log-variance -log(exp(-lq) + exp(-lv)), written so that neither overflows.
+template <class T>
+struct Fused {
+  T w, mu, logvar;
+};
+template <class T>
+Fused<T> fuse(T mu_q, T lq, T mu_v, T lv) {
+  using std::exp;
+  using std::abs;
+  using std::log1p;
+  const T d = lq - lv;
+  const T w = d > T(0) ? exp(-d) / (T(1) + exp(-d)) : T(1) / (T(1) + exp(d));
+  return {w, w * mu_q + (T(1) - w) * mu_v, (lq < lv ? lq : lv) - log1p(exp(-abs(d)))};
+}
+
+}  // namespace
+
+template <class T>
+Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>* joints, double joint_noise_sd) {
   const Eigen::Index L = static_cast<Eigen::Index>(m.arch.latent_size());
   if (!image_input && !joints) throw std::invalid_argument("encode: needs at least one modality");
-  Matrix<T> z;
-  NetworkTape<T> tape;
+  if (!(joint_noise_sd >= 0) || !std::isfinite(joint_noise_sd))
+    throw std::invalid_argument("encode: the joint noise std must be a finite value >= 0");
+  NetworkTape<T> tape_q, tape_v;
   if (joints) {
-    forward(m.enc_q, *joints, tape);
-    z = tape.output();
+    Matrix<T> storage;
+    const std::vector<double> sd(static_cast<std::size_t>(joints->cols()), joint_noise_sd);
+    forward(m.enc_q, proprio_input(m.arch, *joints, sd, storage), tape_q);
   }
-  if (image_input) {
-    forward(m.enc_v, *image_input, tape);
-    if (z.size()) z += tape.output().topRows(L);
-    else z = tape.output().topRows(L);
-  }
+  if (image_input) forward(m.enc_v, *image_input, tape_v);
+  if (!image_input) return tape_q.output().topRows(L);
+  if (!joints) return tape_v.output().topRows(L);
+  const Matrix<T>& eq = tape_q.output();
+  const Matrix<T>& ev = tape_v.output();
+  if (m.arch.fusion == Fusion::sum) return eq.topRows(L) + ev.topRows(L);
+  Matrix<T> z(L, eq.cols());
+  for (Eigen::Index j = 0; j < z.cols(); ++j)
+    for (Eigen::Index k = 0; k < L; ++k) z(k, j) = fuse(eq(k, j), eq(L + k, j), ev(k, j), ev(L + k, j)).mu;
   return z;
 }
 
@@ -99,26 +137,35 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
 
   struct Workspace {  // per thread, reused across calls (no allocation once the sizes settle)
     NetworkTape<T> tv, tq, tdv, tdq;
-    Matrix<T> image_error, d_image, dz_v, noisy_joints;
+    Matrix<T> image_error, d_image, dz_v, noisy_joints, proprio_input, weight_q;
+    std::vector<double> noise_sd;
   };
   thread_local Workspace ws;
   NetworkTape<T>&tv = ws.tv, &tq = ws.tq, &tdv = ws.tdv, &tdq = ws.tdq;
   forward(m.enc_v, b.image_input, tv);
   const Matrix<T>* joint_input = &b.joints;
+  std::vector<double>& noise_sd = ws.noise_sd;
+  noise_sd.assign(static_cast<std::size_t>(n), 0.0);
   if (s.joint_input_noise_rad > 0 && s.joint_input_noise_fraction > 0) {
     ws.noisy_joints = b.joints;
+    const bool drawn_sd = s.joint_input_noise_rad_max > s.joint_input_noise_rad;
     for (Eigen::Index j = 0; j < n; ++j) {
       Rng rng(mix_key(seed, joint_noise_stream, b.sample_ids[static_cast<std::size_t>(j)]));
       if (rng.uniform() >= s.joint_input_noise_fraction) continue;
+      double sd = s.joint_input_noise_rad;
+      if (drawn_sd) sd *= std::pow(s.joint_input_noise_rad_max / s.joint_input_noise_rad, rng.uniform());
+      noise_sd[static_cast<std::size_t>(j)] = sd;
       for (Eigen::Index k = 0; k < joint_count; ++k)
-        ws.noisy_joints(k, j) += static_cast<T>(rng.normal() * s.joint_input_noise_rad *
-                                                s.joint_input_noise_scale[static_cast<std::size_t>(k)]);
+        ws.noisy_joints(k, j) += static_cast<T>(rng.normal() * sd * s.joint_input_noise_scale[static_cast<std::size_t>(k)]);
     }
     joint_input = &ws.noisy_joints;
   }
-  forward(m.enc_q, *joint_input, tq);
+  forward(m.enc_q, proprio_input(m.arch, *joint_input, noise_sd, ws.proprio_input), tq);
   const Matrix<T>& ev = tv.output();  // [mu_v; logvar_v]
-  const Matrix<T>& mu_q = tq.output();
+  const Matrix<T>& eq = tq.output();  // mu_q (sum fusion) or [mu_q; logvar_q] (precision fusion)
+  const bool precision = m.arch.fusion == Fusion::precision;
+  Matrix<T>& weight_q = ws.weight_q;  // precision fusion: each fused value's weight w on mu_q
+  weight_q.resize(L, n);
 
   Matrix<T> z(L, n), mu(L, n), logvar(L, n), eps = Matrix<T>::Zero(L, n);
   std::vector<Kept> kept(static_cast<std::size_t>(n));
@@ -126,10 +173,24 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
     const std::uint64_t id = b.sample_ids[static_cast<std::size_t>(j)];
     kept[j] = draw_dropout(seed, id, s.modality_dropout);
     const bool use_v = kept[j] != Kept::joints_only, use_q = kept[j] != Kept::image_only;
-    mu.col(j) = (use_q ? Vector<T>(mu_q.col(j)) : Vector<T>::Zero(L)) + (use_v ? Vector<T>(ev.col(j).head(L)) : Vector<T>::Zero(L));
-    logvar.col(j) = use_v ? Vector<T>(ev.col(j).tail(L)) : Vector<T>::Zero(L);
+    if (!precision) {
+      mu.col(j) = (use_q ? Vector<T>(eq.col(j)) : Vector<T>::Zero(L)) + (use_v ? Vector<T>(ev.col(j).head(L)) : Vector<T>::Zero(L));
+      logvar.col(j) = use_v ? Vector<T>(ev.col(j).tail(L)) : Vector<T>::Zero(L);
+    } else if (use_q && use_v) {
+      for (Eigen::Index k = 0; k < L; ++k) {
+        const Fused<T> f = fuse(eq(k, j), eq(L + k, j), ev(k, j), ev(L + k, j));
+        weight_q(k, j) = f.w;
+        mu(k, j) = f.mu;
+        logvar(k, j) = f.logvar;
+      }
+    } else {  // one expert alone: its own mean and log-variance
+      const Matrix<T>& e = use_q ? eq : ev;
+      weight_q.col(j).setConstant(use_q ? T(1) : T(0));
+      mu.col(j) = e.col(j).head(L);
+      logvar.col(j) = e.col(j).tail(L);
+    }
     z.col(j) = mu.col(j);
-    if (s.reparameterise && use_v) {
+    if (s.reparameterise && (use_v || precision)) {
       Rng rng(mix_key(seed, noise_stream, id));
       for (Eigen::Index k = 0; k < L; ++k) {
         eps(k, j) = static_cast<T>(rng.normal());
@@ -167,15 +228,29 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   Matrix<T> d_logvar = kl_scale * (T(0.5) * (logvar.array().exp() - T(1))).matrix();
   if (s.reparameterise)
     d_logvar.array() += dz.array() * eps.array() * (logvar.array() / T(2)).exp() / T(2);
-  Matrix<T> d_ev(2 * L, n), d_mu_q(L, n);
+  Matrix<T> d_ev(2 * L, n), d_eq(eq.rows(), n);
   for (Eigen::Index j = 0; j < n; ++j) {
     const bool use_v = kept[j] != Kept::joints_only, use_q = kept[j] != Kept::image_only;
-    d_ev.col(j).head(L) = use_v ? Vector<T>(d_mu.col(j)) : Vector<T>::Zero(L);
-    d_ev.col(j).tail(L) = use_v ? Vector<T>(d_logvar.col(j)) : Vector<T>::Zero(L);
-    d_mu_q.col(j) = use_q ? Vector<T>(d_mu.col(j)) : Vector<T>::Zero(L);
+    if (!precision) {
+      d_ev.col(j).head(L) = use_v ? Vector<T>(d_mu.col(j)) : Vector<T>::Zero(L);
+      d_ev.col(j).tail(L) = use_v ? Vector<T>(d_logvar.col(j)) : Vector<T>::Zero(L);
+      d_eq.col(j) = use_q ? Vector<T>(d_mu.col(j)) : Vector<T>::Zero(L);
+      continue;
+    }
+    // mu = w mu_q + (1 - w) mu_v, logvar = -log(exp(-lq) + exp(-lv)), w = sigmoid(lv - lq):
+    // d mu / d lq = -(mu_q - mu_v) w (1 - w) = -d mu / d lv, d logvar / d lq = w, d logvar / d lv = 1 - w
+    // (one expert alone: w = 1 or 0, and the same formulas give its own mean and log-variance).
+    for (Eigen::Index k = 0; k < L; ++k) {
+      const T w = weight_q(k, j), dm = d_mu(k, j), dl = d_logvar(k, j);
+      const T d_lq_from_mu = use_q && use_v ? -(eq(k, j) - ev(k, j)) * w * (T(1) - w) * dm : T(0);
+      d_eq(k, j) = w * dm;
+      d_eq(L + k, j) = d_lq_from_mu + w * dl;
+      d_ev(k, j) = (T(1) - w) * dm;
+      d_ev(L + k, j) = -d_lq_from_mu + (T(1) - w) * dl;
+    }
   }
   backward(m.enc_v, tv, d_ev, &(*grads)[0], static_cast<Matrix<T>*>(nullptr));
-  backward(m.enc_q, tq, d_mu_q, &(*grads)[1], static_cast<Matrix<T>*>(nullptr));
+  backward(m.enc_q, tq, d_eq, &(*grads)[1], static_cast<Matrix<T>*>(nullptr));
   return sums;
 }
 
@@ -183,7 +258,7 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   template Mvae<T> make_mvae<T>(const Architecture&, std::uint64_t);                                 \
   template MvaeGradients<T> zero_gradients<T>(const Mvae<T>&);                                       \
   template void add_gradients<T>(MvaeGradients<T>&, const MvaeGradients<T>&);                        \
-  template Matrix<T> encode<T>(const Mvae<T>&, const Matrix<T>*, const Matrix<T>*);                  \
+  template Matrix<T> encode<T>(const Mvae<T>&, const Matrix<T>*, const Matrix<T>*, double);          \
   template LossSums mvae_loss<T>(const Mvae<T>&, const Vector<T>&, const MvaeBatch<T>&, const LossSettings&, \
                                  std::uint64_t, std::size_t, MvaeGradients<T>*);
 MAIF_NETS_INSTANTIATE(float)

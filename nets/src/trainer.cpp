@@ -31,6 +31,10 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
     fail("joint input noise must be a finite value >= 0");
   if (!(s.loss.joint_input_noise_fraction >= 0 && s.loss.joint_input_noise_fraction <= 1))
     fail("joint input noise fraction must be in [0, 1]");
+  if (!(s.loss.joint_input_noise_rad_max >= 0 && std::isfinite(s.loss.joint_input_noise_rad_max)))
+    fail("joint input noise maximum must be a finite value >= 0");
+  if (s.loss.joint_input_noise_rad_max > 0 && !(s.loss.joint_input_noise_rad > 0))
+    fail("a joint input noise maximum needs a joint input noise (its minimum) > 0");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
   if (s.checkpoint_every_batches < 0) fail("checkpoint interval must be >= 0 batches");
   if (s.checkpoint_every_batches > 0 && s.checkpoint_path.empty()) fail("checkpoint interval needs a checkpoint path");
@@ -185,7 +189,7 @@ void fill_batch(const Dataset& data, const Normalisation& norm, const std::size_
 }
 
 nlohmann::json settings_to_json(const TrainSettings& s) {
-  return {{"architecture", std::string(s.architecture.name)},
+  nlohmann::json j = {{"architecture", std::string(s.architecture.name)},
           {"epochs", s.epochs},
           {"batch_size", s.batch_size},
           {"threads", s.threads},
@@ -200,6 +204,9 @@ nlohmann::json settings_to_json(const TrainSettings& s) {
           {"joint_input_noise_fraction", s.loss.joint_input_noise_fraction},
           {"validation_fraction", s.validation_fraction},
           {"seed", s.seed}};
+  // Written only when set, so that the files of models trained before it existed keep their bytes.
+  if (s.loss.joint_input_noise_rad_max > 0) j["joint_input_noise_rad_max"] = s.loss.joint_input_noise_rad_max;
+  return j;
 }
 
 LossMeans evaluate_loss(const TrainedModel& m, const Dataset& data, const std::vector<std::size_t>& samples,

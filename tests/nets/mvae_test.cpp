@@ -32,17 +32,25 @@ Vector<double> weights_of(const Normalisation& n) {
 
 }  // namespace
 
-TEST_CASE("MVAE loss gradient equals finite differences for all four networks") {
-  const Architecture arch = test::tiny_architecture();
+TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and precision fusion") {
+ for (const Architecture& arch : {test::tiny_architecture(), test::tiny_precision_architecture()}) {
+  CAPTURE(arch.name);
   Mvae<double> m = make_mvae<double>(arch, 3);
   for (auto* net : m.networks())
     for (auto& l : net->layers)
       if (l.bias.size()) l.bias.setConstant(0.01);
+  if (arch.fusion == Fusion::precision)  // log-variances apart, so that the fusion weights are not all 1/2
+    m.enc_q.layers.back().bias.tail(16).setConstant(-0.7);
   Normalisation norm;
   const MvaeBatch<double> batch = toy_batch(6, norm);
   const Vector<double> w = weights_of(norm);
-  for (const LossSettings& s : {LossSettings{0.0, false, 0.0}, LossSettings{0.3, true, 0.5}}) {
+  LossSettings noisy{0.3, true, 0.5};  // with drawn joint noise stds (the precision encoder is told them)
+  noisy.joint_input_noise_rad = 0.02;
+  noisy.joint_input_noise_rad_max = 0.5;
+  noisy.joint_input_noise_fraction = 0.7;
+  for (const LossSettings& s : {LossSettings{0.0, false, 0.0}, LossSettings{0.3, true, 0.5}, noisy}) {
     CAPTURE(s.kl_weight);
+    CAPTURE(s.joint_input_noise_rad_max);
     const std::size_t B = 6;
     auto total = [&] { return loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, s.kl_weight).total; };
     MvaeGradients<double> g = zero_gradients(m);
@@ -76,6 +84,40 @@ TEST_CASE("MVAE loss gradient equals finite differences for all four networks") 
       }
     }
   }
+ }
+}
+
+TEST_CASE("precision fusion: each modality alone gives its own mean; together the more precise one dominates") {
+  const Architecture arch = test::tiny_precision_architecture();
+  Mvae<double> m = make_mvae<double>(arch, 5);
+  Normalisation norm;
+  const MvaeBatch<double> batch = toy_batch(4, norm);
+  const Matrix<double>* none = nullptr;
+  const Matrix<double> z_q = encode(m, none, &batch.joints), z_v = encode(m, &batch.image_input, none);
+  NetworkTape<double> tq, tv;
+  Matrix<double> input(8, 4);
+  input.topRows(7) = batch.joints;
+  input.row(7).setConstant(0.0);
+  forward(m.enc_q, input, tq);
+  forward(m.enc_v, batch.image_input, tv);
+  CHECK((z_q - tq.output().topRows(16)).cwiseAbs().maxCoeff() == 0.0);
+  CHECK((z_v - tv.output().topRows(16)).cwiseAbs().maxCoeff() == 0.0);
+  // Joint log-variance far below the image's: z is mu_q; far above: z is mu_v.
+  for (const double logvar_q : {-30.0, 30.0}) {
+    m.enc_q.layers.back().weight.rightCols(16).setZero();  // [in, out]: the log-variance outputs
+    m.enc_q.layers.back().bias.tail(16).setConstant(logvar_q);
+    m.enc_v.layers.back().weight.rightCols(16).setZero();
+    m.enc_v.layers.back().bias.tail(16).setConstant(0.0);
+    const Matrix<double> z = encode(m, &batch.image_input, &batch.joints);
+    CHECK((z - (logvar_q < 0 ? z_q : z_v)).cwiseAbs().maxCoeff() < 1e-9);
+  }
+  // Equal log-variances: the mean of the two.
+  m.enc_q.layers.back().bias.tail(16).setConstant(0.0);
+  const Matrix<double> z = encode(m, &batch.image_input, &batch.joints);
+  CHECK((z - 0.5 * (z_q + z_v)).cwiseAbs().maxCoeff() < 1e-12);
+  // The noise std is an input of the joint encoder: a different std, a different z.
+  CHECK((encode(m, none, &batch.joints, 0.3) - z_q).cwiseAbs().maxCoeff() > 0.0);
+  CHECK_THROWS_AS(encode(m, none, &batch.joints, -1.0), std::invalid_argument);
 }
 
 TEST_CASE("image loss is the paper's MSE(x + P x, I + P I)") {

@@ -18,4 +18,21 @@ constexpr Architecture tiny_architecture() {
 }
 static_assert(architecture_is_consistent(tiny_architecture()));
 
+// The same with the precision fusion: the joint encoder takes the noise std as an 8th input and gives
+// mu_q and logvar_q.
+constexpr Architecture tiny_precision_architecture() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = tiny_architecture();
+  a.name = "tiny32p";
+  a.fusion = Fusion::precision;
+  a.proprio_encoder = NetworkBuilder("enc_q", {8, 1, 1}).fc({32, 1, 1}, R).fc({2, 4, 4}, I).net;
+  return a;
+}
+static_assert(architecture_is_consistent(tiny_precision_architecture()));
+static_assert(!architecture_is_consistent([] {  // a precision model's joint encoder needs the 8th input
+  Architecture a = tiny_precision_architecture();
+  a.proprio_encoder = tiny_architecture().proprio_encoder;
+  return a;
+}()));
+
 }  // namespace maif::nets::test

@@ -15,9 +15,16 @@
 //   which is a reshape of the flat output (PyTorch's `view`).
 // - Conv2d weight [out_c, in_c, k, k], ConvTranspose2d weight [in_c, out_c, k, k] (as PyTorch), bias
 //   [out_c]. Pools have no parameters.
-// - Encoders: the proprioceptive encoder maps normalised joints to mu_q (latent size); the visual
-//   encoder maps the normalised image to 2 x latent size values: mu_v first, then log-variance.
-//   z = mu_q + mu_v (+ exp(logvar/2) * eps when training with reparameterisation).
+// - Encoders, by the architecture's Fusion:
+//   sum (the paper's): the proprioceptive encoder maps normalised joints to mu_q (latent size); the
+//     visual encoder maps the normalised image to 2 x latent size values: mu_v first, then
+//     log-variance. z = mu_q + mu_v (+ exp(logvar/2) * eps when training with reparameterisation).
+//   precision (ours, a product of two Gaussian experts): the proprioceptive encoder maps the
+//     normalised joints and, as an 8th input, the joint sensors' noise std in rad that the caller
+//     knows (0 for clean sensors) to [mu_q; logvar_q]; the visual encoder as above. Per latent value
+//     z = w mu_q + (1 - w) mu_v with w = 1 / (1 + exp(logvar_q - logvar_v)): each modality weighs by
+//     its precision, and one modality alone gives its own mu, in the same latent space as the fused
+//     z (the sum gives a missing modality's share as 0, so the decoders see three kinds of z).
 // - Decoders: the visual decoder predicts pixel intensities in [0,1] units (not normalised), the
 //   proprioceptive decoder predicts normalised joints ((q - mean) / std per joint).
 #include <array>
@@ -65,13 +72,20 @@ struct NetworkDesc {
 
 inline constexpr int joint_count = 7;
 
+// How the two encoders' outputs form z (see the layout conventions above).
+enum class Fusion : std::uint8_t { sum, precision };
+
 struct Architecture {
   std::string_view name;
   int image_height = 0, image_width = 0;
   Shape3 latent{};
   NetworkDesc visual_encoder, proprio_encoder, visual_decoder, proprio_decoder;
+  Fusion fusion = Fusion::sum;
 
   constexpr std::size_t latent_size() const { return latent.size(); }
+  // The proprioceptive encoder's input: the joints, and for precision fusion the sensor noise std.
+  constexpr std::size_t proprio_input_size() const { return joint_count + (fusion == Fusion::precision ? 1 : 0); }
+  constexpr std::size_t proprio_output_size() const { return (fusion == Fusion::precision ? 2 : 1) * latent_size(); }
   constexpr std::size_t image_size() const {
     return static_cast<std::size_t>(image_height) * image_width;
   }
@@ -164,8 +178,8 @@ constexpr bool architecture_is_consistent(const Architecture& a) {
          network_is_consistent(a.visual_decoder) && network_is_consistent(a.proprio_decoder) &&
          a.visual_encoder.input() == Shape3{1, a.image_height, a.image_width} &&
          a.visual_encoder.output().size() == 2 * a.latent_size() &&
-         a.proprio_encoder.input().size() == joint_count &&
-         a.proprio_encoder.output().size() == a.latent_size() &&
+         a.proprio_encoder.input().size() == a.proprio_input_size() &&
+         a.proprio_encoder.output().size() == a.proprio_output_size() &&
          a.visual_decoder.input().size() == a.latent_size() &&
          a.visual_decoder.output() == Shape3{1, a.image_height, a.image_width} &&
          a.proprio_decoder.input().size() == a.latent_size() &&
@@ -215,6 +229,29 @@ constexpr Architecture mvae128() {
                          .conv_t(1, 4, 2, 1, I)   // 1x128x128
                          .net;
   a.proprio_decoder = paper_joint_decoder(latent);
+  return a;
+}
+
+// mvae128 with the precision fusion and a 1.5x wider visual encoder (12 -> 24 -> 48 -> 48 channels): the
+// decoders, and so the controller's step, are mvae128's; the encoders run only at start-up. The joint
+// encoder takes the sensor noise std as an 8th input and gives mu_q and logvar_q.
+constexpr Architecture mvae128p() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = mvae128();
+  a.name = "mvae128p";
+  a.fusion = Fusion::precision;
+  a.visual_encoder = NetworkBuilder("enc_v", {1, 128, 128})
+                         .conv(12, 4, 2, 1, R)  // 12x64x64
+                         .conv(24, 4, 2, 1, R)  // 24x32x32
+                         .conv(48, 4, 2, 1, R)  // 48x16x16
+                         .conv(48, 4, 2, 1, R)  // 48x8x8
+                         .fc({2, 16, 16}, I)    // mu_v, logvar_v
+                         .net;
+  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1})
+                          .fc({128, 1, 1}, R)
+                          .fc({256, 1, 1}, R)
+                          .fc({2, 16, 16}, I)  // mu_q, logvar_q
+                          .net;
   return a;
 }
 
@@ -277,17 +314,19 @@ constexpr Architecture fixture32() {
   return a;
 }
 
-inline constexpr std::array<std::string_view, 3> architecture_names{"mvae128", "paper", "fixture32"};
+inline constexpr std::array<std::string_view, 4> architecture_names{"mvae128", "mvae128p", "paper", "fixture32"};
 
 // Looks an architecture up by its name; false if there is none of that name.
 constexpr bool find_architecture(std::string_view name, Architecture& out) {
   if (name == "mvae128") { out = mvae128(); return true; }
+  if (name == "mvae128p") { out = mvae128p(); return true; }
   if (name == "paper") { out = paper(); return true; }
   if (name == "fixture32") { out = fixture32(); return true; }
   return false;
 }
 
 static_assert(architecture_is_consistent(mvae128()));
+static_assert(architecture_is_consistent(mvae128p()));
 static_assert(architecture_is_consistent(paper()));
 static_assert(architecture_is_consistent(fixture32()));
 // The controller's speed budget: both decoders forward at or under ~10M multiply-adds.

@@ -25,7 +25,8 @@ struct ReconstructionScores {
 };
 
 // Joint-sensor noise in the evaluation inputs: N(0, joint_noise_var) [rad^2] added to every joint the
-// encoder sees (the scores still compare with the true joints), drawn from `seed` per sample.
+// encoder sees (the scores still compare with the true joints), drawn from `seed` per sample; a
+// precision-fusion model's joint encoder is told the std, sqrt(joint_noise_var).
 struct EvaluationOptions {
   std::size_t count = 0;         // evaluate samples [0, count) (0 = all)
   double joint_noise_var = 0.0;  // rad^2

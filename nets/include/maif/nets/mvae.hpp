@@ -1,6 +1,8 @@
 #pragma once
 // The multimodal VAE: z = enc_q(q_n) + mu_v(I_n) (+ exp(logvar_v / 2) * eps when reparameterising),
-// image = dec_v(z) in [0,1] units, q_n = dec_q(z) (normalised joints).
+// image = dec_v(z) in [0,1] units, q_n = dec_q(z) (normalised joints). With the precision fusion
+// (Architecture::fusion, architecture.hpp) z = w mu_q + (1 - w) mu_v per latent value instead, w from the
+// two encoders' log-variances, and the joint encoder is told each sample's joint noise std.
 //
 // Loss over a batch of B samples (the paper's, plus an optional KL term):
 //   image = mean_{b,p} ((1 + P_p) (dec_v(z_b)_p - I_bp))^2      P = sqrt(Sigma_v), the per-pixel std
@@ -13,8 +15,8 @@
 // joint target stays q_n. Keyed by (seed, sample id) like the other draws.
 //
 // Modality dropout: with probability p a sample loses one modality (image or joints, equally likely):
-// its encoder output is replaced by zero (and no noise/KL variance from a missing image), so either
-// encoder alone learns to give a usable z. Every random draw is keyed by (seed, sample id), so the
+// its encoder output is replaced by zero (and no noise/KL variance from a missing image; precision
+// fusion: z is the other expert's mean), so either encoder alone learns to give a usable z. Every random draw is keyed by (seed, sample id), so the
 // result does not depend on how a batch is split over threads.
 #include <array>
 #include <cstdint>
@@ -56,6 +58,9 @@ struct LossSettings {
   // normalised joint units (1 / q_std per joint); the trainer fills it from the normalisation.
   double joint_input_noise_rad = 0.0;
   double joint_input_noise_fraction = 0.0;
+  // If above joint_input_noise_rad, each noisy sample's std is drawn log-uniformly in
+  // [joint_input_noise_rad, joint_input_noise_rad_max] (precision fusion tells the encoder which).
+  double joint_input_noise_rad_max = 0.0;
   std::array<double, joint_count> joint_input_noise_scale{1, 1, 1, 1, 1, 1, 1};
 };
 
@@ -89,9 +94,10 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
                    const LossSettings& settings, std::uint64_t seed, std::size_t batch_size,
                    std::type_identity_t<MvaeGradients<T>>* grads);
 
-// Deterministic z (no noise) from the chosen modalities.
+// Deterministic z (no noise) from the chosen modalities. joint_noise_sd [rad]: what the joint sensors'
+// noise std is, for the precision fusion's joint encoder (the sum fusion has no such input).
 template <class T>
-Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>* joints);
+Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>* joints, double joint_noise_sd = 0.0);
 
 
 }  // namespace maif::nets
