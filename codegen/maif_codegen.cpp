@@ -371,12 +371,6 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     const Input in = read_input(weights);
-    if (in.model.model.arch.fusion != maif::nets::Fusion::sum) {
-      // The kernel's start-up encoder (maif/kernel/encoder.hpp) forms z as the paper's sum only.
-      std::fprintf(stderr, "maif-codegen: %s: architecture '%s' uses the precision fusion, which the kernel does not run yet\n",
-                   weights.c_str(), std::string(in.model.model.arch.name).c_str());
-      return 1;
-    }
     if (ident.empty()) ident = std::string(in.model.model.arch.name);
     if (!is_identifier(ident)) {
       std::fprintf(stderr, "maif-codegen: --name '%s' is not a C++ identifier\n", ident.c_str());

@@ -16,6 +16,7 @@
 #include "maif/kernel/model.hpp"
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
+#include "maif/model/fixture32p_random.hpp"
 #include "model_fixtures.hpp"
 
 namespace {
@@ -138,10 +139,10 @@ void check_decoder_adjoint_by_finite_differences() {
   }
 }
 
-// The model's own encoders (maif/kernel/encoder.hpp) give the trainer's z0 = enc_q(q_n) + mu_v(I_n),
-// with and without an image, to float rounding.
+// The model's own encoders (maif/kernel/encoder.hpp) give the trainer's z0 = enc_q(q_n) + mu_v(I_n) (or
+// its precision fusion, told a joint noise std), with and without an image, to float rounding.
 template <class Model>
-void check_encoders_against_trainer(const maif::nets::TrainedModel& trained) {
+void check_encoders_against_trainer(const maif::nets::TrainedModel& trained, float joint_noise_sd = 0.0f) {
   const maif::nets::Normalisation& s = trained.normalisation;
   const Matrix<float> q = seeded_column(Model::joint_count, 1.0, 0.2);
   const Matrix<float> image = seeded_column(Model::image_size, 0.4, 0.9).array() + 0.5f;
@@ -150,10 +151,11 @@ void check_encoders_against_trainer(const maif::nets::TrainedModel& trained) {
   for (Eigen::Index p = 0; p < image_n.rows(); ++p) image_n(p, 0) = (image(p, 0) - s.image_mean) / s.image_std;
   auto ws = std::make_unique<maif::kernel::EncoderWorkspace<float, Model>>();
   std::vector<float> z0(Model::latent_size);
-  maif::kernel::encode_latent<float, Model>(q.data(), image.data(), *ws, z0.data());
-  check_close_relative(z0.data(), maif::nets::encode(trained.model, &image_n, &q_n), Model::latent_size);
-  maif::kernel::encode_latent<float, Model>(q.data(), nullptr, *ws, z0.data());
-  check_close_relative(z0.data(), maif::nets::encode(trained.model, static_cast<const Matrix<float>*>(nullptr), &q_n), Model::latent_size);
+  maif::kernel::encode_latent<float, Model>(q.data(), image.data(), *ws, z0.data(), joint_noise_sd);
+  check_close_relative(z0.data(), maif::nets::encode(trained.model, &image_n, &q_n, joint_noise_sd), Model::latent_size);
+  maif::kernel::encode_latent<float, Model>(q.data(), nullptr, *ws, z0.data(), joint_noise_sd);
+  check_close_relative(z0.data(), maif::nets::encode(trained.model, static_cast<const Matrix<float>*>(nullptr), &q_n, joint_noise_sd),
+                       Model::latent_size);
 }
 
 template <class Model>
@@ -209,6 +211,25 @@ TEST_CASE("generated model mvae128_random: decoders equal the trainer's on the s
 TEST_CASE("generated model paper_random: decoders equal the trainer's on the same file") {
   static_assert(maif::model::paper_random::architecture == "paper");
   check_model<maif::model::paper_random>();
+}
+
+TEST_CASE("generated model fixture32p_random: the precision fusion's start-up z equals the trainer's") {
+  using M = maif::model::fixture32p_random;
+  static_assert(maif::kernel::uses_precision_fusion<M>);
+  static_assert(!maif::kernel::uses_precision_fusion<maif::model::mvae128_random>);
+  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
+  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision);
+  check_weights_bit_exact<M::proprio_encoder>(trained.model.enc_q);
+  for (const float sd : {0.0f, 0.05f, 0.7f}) {
+    CAPTURE(sd);
+    check_encoders_against_trainer<M>(trained, sd);
+  }
+  // The noise std reaches the joint encoder: another std, another z0.
+  auto ws = std::make_unique<maif::kernel::EncoderWorkspace<float, M>>();
+  std::vector<float> q(7, 0.3f), clean(M::latent_size), noisy(M::latent_size);
+  maif::kernel::encode_latent<float, M>(q.data(), nullptr, *ws, clean.data(), 0.0f);
+  maif::kernel::encode_latent<float, M>(q.data(), nullptr, *ws, noisy.data(), 0.7f);
+  CHECK(clean != noisy);
 }
 
 TEST_CASE("the generated header states its architecture's cost and shapes") {

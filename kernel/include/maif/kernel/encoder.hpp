@@ -9,6 +9,12 @@
 // when a modality is missing. This is the same arithmetic as maif::nets::encode (the trainer), summed
 // in another order, so the two agree to rounding (tests/maif).
 //
+// A model with the precision fusion (nets/architecture.hpp; recognised here by its joint encoder's
+// shapes: joint_count + 1 inputs, 2 x latent_size outputs) reads the joint sensors' noise std [rad] as
+// the joint encoder's last input and gives [mu_q; logvar_q]; then, per latent value,
+//   z0 = w mu_q + (1 - w) mu_v,   w = 1 / (1 + exp(logvar_q - logvar_v)),
+// and without an image z0 = mu_q.
+//
 // Plain reference loops (one output value at a time): this runs once before the loop starts, never in
 // the real-time step. Scalar-generic, no heap, no exceptions; the workspace is caller-owned and large
 // (two buffers of the encoders' largest activation), keep it static or on the heap.
@@ -98,6 +104,11 @@ T* run_network(T* a, T* b) {
 
 }  // namespace encoder_detail
 
+// True for a model with the precision fusion (see the top of this file).
+template <MaifStartupModel Model>
+inline constexpr bool uses_precision_fusion =
+    std::tuple_element_t<0, typename Model::proprio_encoder>::desc.in.size() == Model::joint_count + 1;
+
 template <class T, MaifStartupModel Model>
 struct EncoderWorkspace {
   static constexpr std::size_t size = [] {
@@ -106,26 +117,44 @@ struct EncoderWorkspace {
     return v > q ? v : q;
   }();
   std::array<T, size> a{}, b{};
+  // The joint encoder's log-variances while the visual encoder runs (precision fusion only).
+  std::array<T, uses_precision_fusion<Model> ? Model::latent_size : 0> logvar_q{};
 };
 
 // z0 (latent_size values) from q (joint_count values, rad) and the image (image_size values in [0,1],
-// or nullptr).
+// or nullptr). joint_noise_sd [rad]: the joint sensors' noise std, read by a precision-fusion model's
+// joint encoder (0: clean sensors); a sum-fusion model has no such input and ignores it.
 template <class T, MaifStartupModel Model>
-void encode_latent(const T* q, const T* image, EncoderWorkspace<T, Model>& ws, T* z0) {
+void encode_latent(const T* q, const T* image, EncoderWorkspace<T, Model>& ws, T* z0, T joint_noise_sd = T(0)) {
   using Visual = typename Model::visual_encoder;
   using Proprio = typename Model::proprio_encoder;
-  static_assert(std::tuple_element_t<0, Proprio>::desc.in.size() == Model::joint_count, "joint encoder input");
-  static_assert(encoder_detail::output_size<Proprio>() == Model::latent_size, "joint encoder output");
+  constexpr bool precision = uses_precision_fusion<Model>;
+  constexpr std::size_t L = Model::latent_size;
+  static_assert(std::tuple_element_t<0, Proprio>::desc.in.size() == Model::joint_count + (precision ? 1 : 0),
+                "joint encoder input: the joints (and the noise std)");
+  static_assert(encoder_detail::output_size<Proprio>() == (precision ? 2 : 1) * L, "joint encoder output");
   static_assert(std::tuple_element_t<0, Visual>::desc.in.size() == Model::image_size, "image encoder input");
-  static_assert(encoder_detail::output_size<Visual>() == 2 * Model::latent_size, "image encoder output: mu, logvar");
+  static_assert(encoder_detail::output_size<Visual>() == 2 * L, "image encoder output: mu, logvar");
   for (std::size_t j = 0; j < Model::joint_count; ++j) ws.a[j] = (q[j] - T(Model::q_mean[j])) / T(Model::q_std[j]);
+  if constexpr (precision) ws.a[Model::joint_count] = joint_noise_sd;
   const T* zq = encoder_detail::run_network<T, Proprio>(ws.a.data(), ws.b.data());
-  for (std::size_t i = 0; i < Model::latent_size; ++i) z0[i] = zq[i];
+  for (std::size_t i = 0; i < L; ++i) z0[i] = zq[i];  // mu_q
   if (!image) return;
+  // The visual encoder reuses both buffers: logvar_q waits in its own array.
+  if constexpr (precision)
+    for (std::size_t i = 0; i < L; ++i) ws.logvar_q[i] = zq[L + i];
   for (std::size_t p = 0; p < Model::image_size; ++p)
     ws.a[p] = (image[p] - T(Model::image_mean)) / T(Model::image_std);
   const T* zv = encoder_detail::run_network<T, Visual>(ws.a.data(), ws.b.data());
-  for (std::size_t i = 0; i < Model::latent_size; ++i) z0[i] += zv[i];
+  if constexpr (!precision) {
+    for (std::size_t i = 0; i < L; ++i) z0[i] += zv[i];
+  } else {
+    using std::exp;
+    for (std::size_t i = 0; i < L; ++i) {
+      const T w = T(1) / (T(1) + exp(ws.logvar_q[i] - zv[L + i]));
+      z0[i] = w * z0[i] + (T(1) - w) * zv[i];
+    }
+  }
 }
 
 }  // namespace maif::kernel

@@ -314,7 +314,18 @@ constexpr Architecture fixture32() {
   return a;
 }
 
-inline constexpr std::array<std::string_view, 4> architecture_names{"mvae128", "mvae128p", "paper", "fixture32"};
+// fixture32 with the precision fusion: what the kernel's start-up encoder is tested on (tests/maif).
+constexpr Architecture fixture32p() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = fixture32();
+  a.name = "fixture32p";
+  a.fusion = Fusion::precision;
+  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1}).fc({32, 1, 1}, R).fc({2, 8, 8}, I).net;
+  return a;
+}
+
+inline constexpr std::array<std::string_view, 5> architecture_names{"mvae128", "mvae128p", "paper", "fixture32",
+                                                                    "fixture32p"};
 
 // Looks an architecture up by its name; false if there is none of that name.
 constexpr bool find_architecture(std::string_view name, Architecture& out) {
@@ -322,6 +333,7 @@ constexpr bool find_architecture(std::string_view name, Architecture& out) {
   if (name == "mvae128p") { out = mvae128p(); return true; }
   if (name == "paper") { out = paper(); return true; }
   if (name == "fixture32") { out = fixture32(); return true; }
+  if (name == "fixture32p") { out = fixture32p(); return true; }
   return false;
 }
 
@@ -329,6 +341,7 @@ static_assert(architecture_is_consistent(mvae128()));
 static_assert(architecture_is_consistent(mvae128p()));
 static_assert(architecture_is_consistent(paper()));
 static_assert(architecture_is_consistent(fixture32()));
+static_assert(architecture_is_consistent(fixture32p()));
 // The controller's speed budget: both decoders forward at or under ~10M multiply-adds.
 static_assert(mvae128().decoder_multiply_adds() <= 10'000'000);
 
