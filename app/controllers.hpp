@@ -73,6 +73,10 @@ struct MaifOptions {
   int visual_slices = 1;  // one frame's visual work spread over N steps (kernel/maif.hpp); <= visual_period
   int warm_up = 300;      // start-up iterations without action (the paper: 300)
   std::string precision = "float";  // "float", "q16" or "q8": the fixed-point step (kernel/maif_fixed.hpp)
+  // The joint sensors' noise std [rad] that a precision-fusion model's joint encoder is told at start-up
+  // (nets/architecture.hpp); the paper's sum fusion has no such input. `maif sim` and `maif report` set
+  // it from the plant's --noise-q (what an integrator knows of its sensors).
+  double joint_noise_sd = 0.0;
 };
 
 struct ControllerOptions {

@@ -117,7 +117,8 @@ class MaifController final : public LoopController, public MentalSimulation {
     belief_.predicts_images = true;
   }
 
-  // z0 = enc_q(q0) + enc_v(I0) with the model's encoders (deterministic, no sampling), then warm-up.
+  // z0 = enc_q(q0) + enc_v(I0) with the model's encoders (deterministic, no sampling; a precision-fusion
+  // model's fused z0, told the sensors' noise std), then warm-up.
   void reset(const plant::SensorReading& s, const Vision& vision) override {
     const float* image = image_of(vision.frame, "camera image");
     nets::Matrix<float> joints(7, 1), image_n(static_cast<Eigen::Index>(info_.image_size), 1);
@@ -126,7 +127,7 @@ class MaifController final : public LoopController, public MentalSimulation {
     if (image)
       for (std::size_t p = 0; p < info_.image_size; ++p)
         image_n(static_cast<Eigen::Index>(p), 0) = (image[p] - encoders_.image_mean) / encoders_.image_std;
-    const nets::Matrix<float> z = nets::encode(mvae_, image ? &image_n : nullptr, &joints);
+    const nets::Matrix<float> z = nets::encode(mvae_, image ? &image_n : nullptr, &joints, options_.joint_noise_sd);
     std::vector<float> z0(info_.latent_size);
     for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = z(static_cast<Eigen::Index>(i), 0);
     load(s);

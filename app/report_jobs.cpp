@@ -145,6 +145,7 @@ nlohmann::ordered_json run_job(const JobSpec& spec, const std::string& fingerpri
   options.dt_s = cfg.control_period_s;
   options.tau_max_scale = spec.tau_max_scale;
   options.bpc_goal_time_constant_s = spec.bpc_goal_filter_s;
+  options.maif.joint_noise_sd = std::sqrt(spec.noise_q);
   auto controller = make_controller(spec.controller, arm, options);
   MentalSimulation* imaginer = nullptr;
   if (spec.imagine) {

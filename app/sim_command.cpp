@@ -213,6 +213,7 @@ void run(const SimFlags& f) {
   options.tau_max_scale = f.tau_max_scale;
   options.bpc_goal_time_constant_s = f.bpc_goal_filter_s;
   options.maif = f.maif;
+  options.maif.joint_noise_sd = std::sqrt(cfg.noise_q_var.mean());
   auto controller = make_controller(f.controller, arm, options);
   if (f.mode != "normal" && f.mode != "imagine")
     throw std::invalid_argument("--mode: expected normal or imagine, got '" + f.mode + "'");

@@ -43,11 +43,15 @@ maif_random_model(TARGET maif_model_fixture32p_random NAME fixture32p_random ARC
 # The shipped trained model, once data/weights/mvae128.safetensors exists (issue 5). Not in the
 # sanitizer/fuzzer tree: none of its suites needs it, and its 10 MB generated source compiled with
 # ASan instrumentation was the largest single cost of that tree.
-if(EXISTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors AND NOT MAIF_SANITIZE AND NOT MAIF_FUZZ)
+# MAIF_MODEL_WEIGHTS points a build tree at another trained file of mvae128's decoder shapes (an
+# experiment: `maif sim` and the C interface then run it, still as struct mvae128; the golden trace
+# of the shipped model then fails, as it should).
+set(MAIF_MODEL_WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors CACHE FILEPATH
+    "the trained MVAE that the app, the C interface and the benchmarks compile in")
+if(EXISTS ${MAIF_MODEL_WEIGHTS} AND NOT MAIF_SANITIZE AND NOT MAIF_FUZZ)
   # With its int16 form (maif-codegen --quantize int16) for `maif sim --precision q16` and its int8 form
   # (struct mvae128_q8, same header) for `--precision q8`: the float arrays are the same, so the float
   # kernel and its golden trace do not change.
-  maif_generate_model(TARGET maif_model_mvae128 NAME mvae128 QUANTIZE int16,int8
-                      WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
+  maif_generate_model(TARGET maif_model_mvae128 NAME mvae128 QUANTIZE int16,int8 WEIGHTS ${MAIF_MODEL_WEIGHTS})
   maif_add_c_model(TARGET maif_c_mvae128 MODEL maif_model_mvae128 NAME mvae128)
 endif()
