@@ -198,6 +198,15 @@ constexpr NetworkDesc paper_joint_decoder(Shape3 latent) {
       .net;
 }
 
+// mvae128's visual encoder at a given width: four 4x4 stride-2 convolutions (128x128 -> 8x8) with
+// `channels` channels, then one fully connected layer to mu_v and logvar_v (2 x latent values).
+constexpr NetworkDesc strided_visual_encoder(Shape3 latent, std::array<int, 4> channels) {
+  constexpr Activation R = Activation::relu;
+  NetworkBuilder b("enc_v", {1, 128, 128});
+  for (const int c : channels) b.conv(c, 4, 2, 1, R);  // halves the resolution: 64, 32, 16, 8
+  return b.fc({2 * latent.c, latent.h, latent.w}, Activation::identity).net;
+}
+
 // Ours, sized for the 1 kHz MAIF step: the visual decoder starts from a fully connected layer to an
 // 8x8x32 map (global context for an arm that can be anywhere in the image), then four stride-2
 // transposed convolutions that halve the channels as the resolution doubles (32 -> 32 -> 16 -> 8 -> 1),
@@ -209,13 +218,7 @@ constexpr Architecture mvae128() {
   constexpr Activation R = Activation::relu, I = Activation::identity;
   const Shape3 latent{1, 16, 16};
   Architecture a{"mvae128", 128, 128, latent, {}, {}, {}, {}};
-  a.visual_encoder = NetworkBuilder("enc_v", {1, 128, 128})
-                         .conv(8, 4, 2, 1, R)    // 8x64x64
-                         .conv(16, 4, 2, 1, R)   // 16x32x32
-                         .conv(32, 4, 2, 1, R)   // 32x16x16
-                         .conv(32, 4, 2, 1, R)   // 32x8x8
-                         .fc({2, 16, 16}, I)     // mu_v, logvar_v
-                         .net;
+  a.visual_encoder = strided_visual_encoder(latent, {8, 16, 32, 32});
   a.proprio_encoder = NetworkBuilder("enc_q", {joint_count, 1, 1})
                           .fc({128, 1, 1}, R)
                           .fc({256, 1, 1}, R)
@@ -240,13 +243,7 @@ constexpr Architecture mvae128p() {
   Architecture a = mvae128();
   a.name = "mvae128p";
   a.fusion = Fusion::precision;
-  a.visual_encoder = NetworkBuilder("enc_v", {1, 128, 128})
-                         .conv(12, 4, 2, 1, R)  // 12x64x64
-                         .conv(24, 4, 2, 1, R)  // 24x32x32
-                         .conv(48, 4, 2, 1, R)  // 48x16x16
-                         .conv(48, 4, 2, 1, R)  // 48x8x8
-                         .fc({2, 16, 16}, I)    // mu_v, logvar_v
-                         .net;
+  a.visual_encoder = strided_visual_encoder(a.latent, {12, 24, 48, 48});
   a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1})
                           .fc({128, 1, 1}, R)
                           .fc({256, 1, 1}, R)
