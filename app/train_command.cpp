@@ -77,7 +77,7 @@ void run_train(const TrainOptions& o) {
   namespace nets = maif::nets;
   nets::TrainSettings s = o.settings;
   if (!nets::find_architecture(o.arch, s.architecture))
-    throw std::invalid_argument("unknown architecture '" + o.arch + "' (mvae128, mvae128p or paper)");
+    throw std::invalid_argument("unknown architecture '" + o.arch + "' (" + nets::known_architectures() + ")");
   s.checkpoint_path = o.checkpoint.empty() ? o.out + ".checkpoint" : o.checkpoint;
   const nets::Dataset data = nets::read_dataset(o.data);
   std::fprintf(stderr, "maif train: %zu samples %dx%d from %s, architecture %s, %d epochs, %d threads\n", data.size(),
@@ -142,7 +142,8 @@ void add_train_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("train", "train the multimodal VAE on a babbling dataset (C++, no Python)");
   cmd->add_option("--data", o->data, "dataset directory written by `maif babble`")->required();
   cmd->add_option("--out", o->out, "output weights (.safetensors)")->required();
-  cmd->add_option("--arch", o->arch, "architecture: mvae128 (shipped), mvae128p (precision fusion, wider visual encoder) or paper")->capture_default_str();
+  cmd->add_option("--arch", o->arch, "architecture: " + maif::nets::known_architectures() + " (mvae128 is the shipped one)")
+      ->capture_default_str();
   cmd->add_option("--epochs", s.epochs, "epochs")->capture_default_str()->check(CLI::Range(1, 100000));
   cmd->add_option("--batch", s.batch_size, "mini-batch size")->capture_default_str()->check(CLI::Range(1, 65536));
   cmd->add_option("--threads", s.threads, "threads (results are reproducible for a given count)")

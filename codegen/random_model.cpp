@@ -18,14 +18,15 @@ int main(int argc, char** argv) {
   CLI::App app{"maif-random-model: a randomly initialised MVAE model file (test fixture)"};
   std::string name, out;
   std::uint64_t seed = 1;
-  app.add_option("--architecture", name, "architecture name (mvae128, paper)")->required();
+  app.add_option("--architecture", name, "architecture name: " + maif::nets::known_architectures())->required();
   app.add_option("--seed", seed, "seed of every random draw");
   app.add_option("--out", out, "output .safetensors file")->required();
   CLI11_PARSE(app, argc, argv);
   try {
     maif::nets::Architecture arch{};
     if (!maif::nets::find_architecture(name, arch)) {
-      std::fprintf(stderr, "maif-random-model: unknown architecture '%s'\n", name.c_str());
+      std::fprintf(stderr, "maif-random-model: unknown architecture '%s' (%s)\n", name.c_str(),
+                   maif::nets::known_architectures().c_str());
       return 1;
     }
     maif::nets::TrainedModel m{maif::nets::make_mvae<float>(arch, seed), {}, "random-init", {}};

@@ -258,4 +258,10 @@ Checkpoint load_checkpoint(const std::string& path, const Architecture* arch) {
   return checkpoint_from_safetensors(read_safetensors(path), path, arch);
 }
 
+std::string known_architectures() {
+  std::string list;
+  for (const std::string_view name : architecture_names) list += (list.empty() ? "" : ", ") + std::string(name);
+  return list;
+}
+
 }  // namespace maif::nets

@@ -66,6 +66,10 @@ Checkpoint checkpoint_from_safetensors(const SafetensorsFile& f, const std::stri
 
 void save_model(const std::string& path, const TrainedModel& m);
 TrainedModel load_model(const std::string& path, const Architecture* arch = nullptr);
+
+// The architectures find_architecture knows (architecture_names), comma-separated: for help texts and
+// error messages, so that no list of them is kept by hand.
+std::string known_architectures();
 void save_checkpoint(const std::string& path, const Checkpoint& c);
 Checkpoint load_checkpoint(const std::string& path, const Architecture* arch = nullptr);
 
