@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include "maif/nets/evaluation.hpp"
 #include "maif/nets/safetensors.hpp"
@@ -183,6 +184,18 @@ TEST_CASE("bad settings and mismatched data are rejected") {
   s = tiny_settings();
   s.loss.modality_dropout = 1.0;
   CHECK_THROWS_AS(train(toy_data(), s), std::invalid_argument);
+  s = tiny_settings();
+  s.loss.joint_input_noise_rad = 0.01;
+  s.loss.joint_input_noise_rad_max = -0.5;
+  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: joint input noise maximum must be a finite value >= 0",
+                       std::invalid_argument);
+  s.loss.joint_input_noise_rad_max = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: joint input noise maximum must be a finite value >= 0",
+                       std::invalid_argument);
+  s.loss.joint_input_noise_rad = 0.0;  // a maximum without its minimum
+  s.loss.joint_input_noise_rad_max = 0.5;
+  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: a joint input noise maximum needs a joint input noise (its minimum) > 0",
+                       std::invalid_argument);
   s = tiny_settings();
   s.architecture = mvae128();
   CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: dataset images are 32x32, architecture mvae128 needs 128x128",
