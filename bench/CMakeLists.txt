@@ -82,7 +82,9 @@ endif()
 # and the same decoders in libtorch and in oneDNN when they were found. Uses the trained mvae128 model when
 # data/weights/mvae128.safetensors exists, else the random fixture.
 if(TARGET maif_model_mvae128_random AND TARGET maif_model_paper_random)
-  add_executable(maif-bench maif_bench.cpp)
+  # maif_bench.cpp (command line, table, JSON) includes no kernel header; the MAIF timings compile per
+  # model (maif_timing.hpp).
+  add_executable(maif-bench maif_bench.cpp maif_timing_mvae128.cpp maif_timing_paper.cpp maif_timing_baselines.cpp)
   target_link_libraries(maif-bench PRIVATE maif_warnings maif_atomic_file maif_kernel_fast maif_model_paper_random
                         CLI11::CLI11 nlohmann_json::nlohmann_json Eigen3::Eigen)
   # GCC 12 reports a false "may be used uninitialized" inside Eigen's AVX-512 GEMM (the peak probe).

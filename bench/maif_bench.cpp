@@ -51,8 +51,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "decoupled_joints.hpp"
 #include "latency_stats.hpp"
+#include "maif_timing.hpp"
 #ifdef MAIF_BENCH_HAVE_TORCH
 #include "torch_decoders.hpp"
 #endif
@@ -63,151 +63,13 @@
 #define MAIF_BENCH_HAVE_ANCHOR 1
 #endif
 
-#include "maif/kernel/kernel.hpp"
-#include "maif/kernel/maif.hpp"
-#include "maif/kernel/maif_fixed.hpp"
-#include "maif/model/paper_random.hpp"
-#ifdef MAIF_BENCH_TRAINED_MVAE128
-#include "maif/model/mvae128.hpp"
-using MvaeModel = maif::model::mvae128;
-using MvaeModel8 = maif::model::mvae128_q8;  // its int8 form (maif-codegen --quantize int16,int8)
-#define MAIF_BENCH_HAVE_INT8 1
-#else
-#include "maif/model/mvae128_random.hpp"
-using MvaeModel = maif::model::mvae128_random;
-#endif
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using namespace maif::kernel;
+using namespace maif::bench;
 
 using Stats = maif::bench::LatencyStats;  // us
 Stats summarise(std::vector<double> us) { return Stats::of(std::move(us)); }
-
-// The bench plant (decoupled_joints.hpp) read as the kernel's float sensors.
-JointSensors<float, 7> sensors_of(const maif::bench::DecoupledJoints& p) {
-  JointSensors<float, 7> s{};
-  for (std::size_t i = 0; i < 7; ++i) {
-    s.q[i] = static_cast<float>(p.q[i]);
-    s.qdot[i] = static_cast<float>(p.qdot[i]);
-  }
-  return s;
-}
-
-JointVector<float, 7> goal_at(int k) {
-  const auto& g = maif::bench::bench_goal(k);
-  JointVector<float, 7> r{};
-  for (std::size_t i = 0; i < 7; ++i) r[i] = static_cast<float>(g[i]);
-  return r;
-}
-
-// T is float or a fixed-point format (maif_fixed.hpp: the model's int16 decoders, the law in Q formats);
-// the parameters are the tuned float defaults, converted once for fixed point.
-template <class T, class Model, DecoderPath Path>
-struct MaifRig {
-  Maif<T, Model, Path> maif;
-  MaifState<T, Model> state{};
-  MaifWorkspace<T, Model> ws{};
-  std::array<T, Model::image_size> image{}, goal_image{};
-  static MaifParameters<T, Model> parameters(int visual_period) {
-    // The tuned defaults (maif_parameters.hpp), as `maif sim` runs them. A step's cost does not depend
-    // on the values as long as it does not fault (a fault returns early): each row counts its faults.
-    auto p = tuned_parameters<float, Model>(MaifTuning<float>{}, 0.001f);
-    p.visual_period = visual_period;
-    if constexpr (std::is_same_v<T, float>) {
-      return p;
-    } else {
-      return fixed_parameters<T>(p);
-    }
-  }
-  explicit MaifRig(int visual_period) : maif(parameters(visual_period), panda_joint_limits<T>()) {
-    for (std::size_t i = 0; i < image.size(); ++i) {
-      const double x = static_cast<double>(i % Model::image_width), y = static_cast<double>(i / Model::image_width);
-      image[i] = T(0.5 + 0.4 * std::sin(0.05 * x) * std::cos(0.07 * y));
-      goal_image[i] = T(0.5 + 0.4 * std::cos(0.06 * x) * std::sin(0.04 * y));
-    }
-  }
-};
-
-template <class T>
-JointSensors<T, 7> sensors_as(const JointSensors<float, 7>& f) {
-  JointSensors<T, 7> s{};
-  for (std::size_t i = 0; i < 7; ++i) {
-    s.q[i] = T(f.q[i]);
-    s.qdot[i] = T(f.qdot[i]);
-  }
-  return s;
-}
-
-template <class T>
-JointVector<T, 7> vector_as(const JointVector<float, 7>& f) {
-  JointVector<T, 7> v{};
-  for (std::size_t i = 0; i < 7; ++i) v[i] = T(f[i]);
-  return v;
-}
-
-double thread_cpu_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
-}
-
-// Faulted steps (a fault returns early and would flatter the timing) are counted into `faults`.
-template <class T, class Model, DecoderPath Path>
-std::vector<double> time_maif(int steps, int visual_period, double& checksum, std::vector<double>& cpu_us,
-                              std::uint64_t& faults) {
-  auto rig = std::make_unique<MaifRig<T, Model, Path>>(visual_period);
-  maif::bench::DecoupledJoints plant;
-  std::array<T, Model::latent_size> z0{};
-  for (std::size_t i = 0; i < z0.size(); ++i) z0[i] = T(0.3f * std::sin(0.41f * static_cast<float>(i)));
-  rig->maif.reset(rig->state, z0.data(), sensors_as<T>(sensors_of(plant)));
-  rig->maif.warm_up(rig->state, rig->ws, sensors_as<T>(sensors_of(plant)), rig->image.data(), 10);
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(steps));
-  const int warmup = std::min(steps / 10, 1000);
-  for (int k = -warmup; k < steps; ++k) {
-    const JointSensors<T, 7> sensors = sensors_as<T>(sensors_of(plant));
-    const MaifGoal<T, 7> goal{vector_as<T>(goal_at(k + warmup)), rig->goal_image.data()};
-    const double c0 = thread_cpu_us();
-    const auto t0 = Clock::now();
-    const auto out = rig->maif.step(rig->state, rig->ws, sensors, rig->image.data(), goal);
-    const auto t1 = Clock::now();
-    const double c1 = thread_cpu_us();
-    if (k >= 0) {
-      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-      cpu_us.push_back(c1 - c0);
-      faults += out.status.fault() ? 1 : 0;
-    }
-    std::array<double, 7> tau{};
-    for (std::size_t i = 0; i < 7; ++i) tau[i] = static_cast<double>(out.torque[i]);
-    plant.advance(tau);
-    checksum += tau[0] + static_cast<double>(out.free_energy) * 1e-9;
-  }
-  return us;
-}
-
-template <class Controller>
-std::vector<double> time_baseline(const Controller& controller, int steps, double& checksum) {
-  typename Controller::State state;
-  maif::bench::DecoupledJoints plant;
-  controller.reset(state, sensors_of(plant));
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(steps));
-  for (int k = -2000; k < steps; ++k) {
-    const JointSensors<float, 7> sensors = sensors_of(plant);
-    const auto goal = goal_at(k + 2000);
-    const auto t0 = Clock::now();
-    const auto out = controller.step(state, sensors, goal);
-    const auto t1 = Clock::now();
-    if (k >= 0) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-    std::array<double, 7> tau{};
-    for (std::size_t i = 0; i < 7; ++i) tau[i] = static_cast<double>(out.torque[i]);
-    plant.advance(tau);
-    checksum += tau[0];
-  }
-  return us;
-}
 
 #ifdef MAIF_BENCH_HAVE_ANCHOR
 
@@ -223,10 +85,9 @@ struct AnchorInputs {
   std::vector<float> z, image_cotangent, joint_cotangent;
 };
 
-template <class Model>
-AnchorInputs anchor_inputs() {
-  return {seeded_values(Model::latent_size, 0.3, 0.41, 0.0), seeded_values(Model::image_size, 1.0, 0.11, 0.5),
-          seeded_values(Model::joint_count, 1.0, 0.7, 0.2)};
+AnchorInputs anchor_inputs(const TimedModel& m) {
+  return {seeded_values(m.latent_size, 0.3, 0.41, 0.0), seeded_values(m.image_size, 1.0, 0.11, 0.5),
+          seeded_values(m.joint_count, 1.0, 0.7, 0.2)};
 }
 
 // max |a - reference| / max |reference|
@@ -248,31 +109,22 @@ inline constexpr double anchor_agreement_tolerance = 1e-4;
 // An anchor's g_v(z), g_q(z) and input gradient against the kernel's fast path (the timed one) on the
 // same weights; throws with a one-line message if any differs by more than the tolerance. Anchor: a
 // class with forward(z, image, joints) and forward_and_input_gradient(z, w_v, w_q, dz).
-template <class Model, class Anchor>
-Agreement check_against_kernel(const Anchor& anchor, const char* anchor_name) {
-  using Visual = typename Model::visual_decoder;
-  using Proprio = typename Model::proprio_decoder;
-  const AnchorInputs in = anchor_inputs<Model>();
-  auto visual = std::make_unique<DecoderWorkspace<float, Visual>>();
-  auto proprio = std::make_unique<DecoderWorkspace<float, Proprio>>();
-  decoder_forward<DecoderPath::fast>(in.z.data(), *visual);
-  decoder_forward<DecoderPath::fast>(in.z.data(), *proprio);
-  std::vector<float> anchor_image(Model::image_size), anchor_joints(Model::joint_count);
+// The kernel's decoders of a timed model (maif_timing.hpp).
+using KernelDecoder = KernelDecoding (*)(const float* z, const float* w_v, const float* w_q);
+
+template <class Anchor>
+Agreement check_against_kernel(const Anchor& anchor, const char* anchor_name, const TimedModel& model,
+                               KernelDecoder kernel) {
+  const AnchorInputs in = anchor_inputs(model);
+  const KernelDecoding k = kernel(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data());
+  std::vector<float> anchor_image(model.image_size), anchor_joints(model.joint_count), dz_anchor(model.latent_size);
   anchor.forward(in.z.data(), anchor_image.data(), anchor_joints.data());
   Agreement a;
-  a.image = relative_difference(anchor_image.data(), visual->output(), Model::image_size);
-  a.joints = relative_difference(anchor_joints.data(), proprio->output(), Model::joint_count);
-
-  std::copy(in.image_cotangent.begin(), in.image_cotangent.end(), visual->output_cotangent());
-  std::copy(in.joint_cotangent.begin(), in.joint_cotangent.end(), proprio->output_cotangent());
-  std::vector<float> dz_visual(Model::latent_size), dz_proprio(Model::latent_size), dz_kernel(Model::latent_size),
-      dz_anchor(Model::latent_size);
-  decoder_vjp<DecoderPath::fast>(*visual, dz_visual.data());
-  decoder_vjp<DecoderPath::fast>(*proprio, dz_proprio.data());
-  for (std::size_t i = 0; i < dz_kernel.size(); ++i) dz_kernel[i] = dz_visual[i] + dz_proprio[i];
+  a.image = relative_difference(anchor_image.data(), k.image.data(), model.image_size);
+  a.joints = relative_difference(anchor_joints.data(), k.joints.data(), model.joint_count);
   anchor.forward_and_input_gradient(in.z.data(), in.image_cotangent.data(), in.joint_cotangent.data(),
                                     dz_anchor.data());
-  a.input_gradient = relative_difference(dz_anchor.data(), dz_kernel.data(), Model::latent_size);
+  a.input_gradient = relative_difference(dz_anchor.data(), k.dz.data(), model.latent_size);
 
   const std::pair<const char*, double> checks[] = {
       {"visual decoder output", a.image}, {"joint decoder output", a.joints}, {"input gradient", a.input_gradient}};
@@ -280,27 +132,27 @@ Agreement check_against_kernel(const Anchor& anchor, const char* anchor_name) {
     if (!(difference <= anchor_agreement_tolerance)) {
       char line[256];
       std::snprintf(line, sizeof line, "%s and the MAIF kernel disagree on %s, %s: %.3g relative (limit %.0e)",
-                    anchor_name, std::string(Model::name).c_str(), what, difference, anchor_agreement_tolerance);
+                    anchor_name, model.name.c_str(), what, difference, anchor_agreement_tolerance);
       throw std::runtime_error(line);
     }
   return a;
 }
 
-template <class Anchor, class Model>
-std::unique_ptr<Anchor> make_anchor(const std::string& weights_path) {
+template <class Anchor>
+std::unique_ptr<Anchor> make_anchor(const TimedModel& model, const std::string& weights_path) {
   maif::nets::Architecture arch;
-  if (!maif::nets::find_architecture(Model::architecture, arch))
-    throw std::runtime_error("no architecture named " + std::string(Model::architecture));
-  return std::make_unique<Anchor>(arch, weights_path, std::string(Model::weights_sha256));
+  if (!maif::nets::find_architecture(model.architecture, arch))
+    throw std::runtime_error("no architecture named " + model.architecture);
+  return std::make_unique<Anchor>(arch, weights_path, model.weights_sha256);
 }
 
 // Per call: wall time (steady_clock) and thread CPU time of an anchor's forward + input gradient.
-template <class Model, class Anchor>
-std::vector<double> time_anchor(const Anchor& anchor, int steps, double& checksum, std::vector<double>& cpu_us) {
-  const AnchorInputs in = anchor_inputs<Model>();
-  std::vector<float> dz(Model::latent_size);
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(steps));
+template <class Anchor>
+StepTimes time_anchor(const Anchor& anchor, const TimedModel& model, int steps, double& checksum) {
+  const AnchorInputs in = anchor_inputs(model);
+  std::vector<float> dz(model.latent_size);
+  StepTimes times;
+  times.wall_us.reserve(static_cast<std::size_t>(steps));
   const int warmup = std::min(steps / 10, 100);
   for (int k = -warmup; k < steps; ++k) {
     const double c0 = thread_cpu_us();
@@ -309,12 +161,12 @@ std::vector<double> time_anchor(const Anchor& anchor, int steps, double& checksu
     const auto t1 = Clock::now();
     const double c1 = thread_cpu_us();
     if (k >= 0) {
-      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
-      cpu_us.push_back(c1 - c0);
+      times.wall_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      times.cpu_us.push_back(c1 - c0);
     }
     checksum += static_cast<double>(dz[0]) * 1e-9;
   }
-  return us;
+  return times;
 }
 
 // One anchor's run on one architecture, next to the MAIF row it is compared with.
@@ -382,8 +234,7 @@ int main(int argc, char** argv) {
   if (!maif::bench::pin_to_cpu(cpu, "maif-bench")) return 1;
   Eigen::setNbThreads(1);
 
-  using Mv = MvaeModel;
-  using Pa = maif::model::paper_random;
+  const TimedModel mv = mvae128_model(), pa = paper_model();
   // Before any timing: each anchor on one thread, both architectures loaded and checked against the kernel.
 #ifdef MAIF_BENCH_HAVE_TORCH
   std::unique_ptr<maif::bench::TorchDecoders> torch_mv, torch_pa;
@@ -402,16 +253,16 @@ int main(int argc, char** argv) {
   try {
 #ifdef MAIF_BENCH_HAVE_TORCH
     maif::bench::use_one_torch_thread();
-    torch_mv = make_anchor<maif::bench::TorchDecoders, Mv>(MAIF_BENCH_MVAE128_WEIGHTS);
-    torch_pa = make_anchor<maif::bench::TorchDecoders, Pa>(MAIF_BENCH_PAPER_WEIGHTS);
-    torch_agreement_mv = check_against_kernel<Mv>(*torch_mv, "libtorch");
-    torch_agreement_pa = check_against_kernel<Pa>(*torch_pa, "libtorch");
+    torch_mv = make_anchor<maif::bench::TorchDecoders>(mv, MAIF_BENCH_MVAE128_WEIGHTS);
+    torch_pa = make_anchor<maif::bench::TorchDecoders>(pa, MAIF_BENCH_PAPER_WEIGHTS);
+    torch_agreement_mv = check_against_kernel(*torch_mv, "libtorch", mv, decode_mvae128);
+    torch_agreement_pa = check_against_kernel(*torch_pa, "libtorch", pa, decode_paper);
 #endif
 #ifdef MAIF_BENCH_HAVE_DNNL
-    dnnl_mv = make_anchor<maif::bench::DnnlDecoders, Mv>(MAIF_BENCH_MVAE128_WEIGHTS);
-    dnnl_pa = make_anchor<maif::bench::DnnlDecoders, Pa>(MAIF_BENCH_PAPER_WEIGHTS);
-    dnnl_agreement_mv = check_against_kernel<Mv>(*dnnl_mv, "oneDNN");
-    dnnl_agreement_pa = check_against_kernel<Pa>(*dnnl_pa, "oneDNN");
+    dnnl_mv = make_anchor<maif::bench::DnnlDecoders>(mv, MAIF_BENCH_MVAE128_WEIGHTS);
+    dnnl_pa = make_anchor<maif::bench::DnnlDecoders>(pa, MAIF_BENCH_PAPER_WEIGHTS);
+    dnnl_agreement_mv = check_against_kernel(*dnnl_mv, "oneDNN", mv, decode_mvae128);
+    dnnl_agreement_pa = check_against_kernel(*dnnl_pa, "oneDNN", pa, decode_paper);
 #endif
   } catch (const std::exception& e) {
     std::fprintf(stderr, "maif-bench: error: %s\n", e.what());
@@ -420,88 +271,74 @@ int main(int argc, char** argv) {
   double checksum = 0;
   const double peak = gemm_peak_gflops(checksum);
 
-  constexpr auto mv_macs = Maif<float, Mv>::multiply_adds(true), pa_macs = Maif<float, Pa>::multiply_adds(true);
+  const std::uint64_t mv_macs = mv.multiply_adds, pa_macs = pa.multiply_adds;
   std::vector<Row> rows;
-  std::vector<double> cpu_samples;
-  std::uint64_t faults = 0;  // faulted timed MAIF steps of the row being timed
   auto add = [&](std::string name, std::string model, std::string path, int period, std::uint64_t macs,
-                 const std::vector<double>& us) {
-    Row r{std::move(name), std::move(model), std::move(path), period, macs, summarise(us), 0, false, {}, faults};
-    faults = 0;
+                 const StepTimes& times) {
+    Row r{std::move(name), std::move(model), std::move(path), period, macs, summarise(times.wall_us), 0, false, {},
+          times.faults};
     if (period == 1) r.gflops_p50 = 2.0 * static_cast<double>(macs) / (r.stats.p50 * 1e3);
-    if (!cpu_samples.empty()) {
+    if (!times.cpu_us.empty()) {
       r.has_cpu = true;
-      r.cpu = summarise(cpu_samples);
-      cpu_samples.clear();
+      r.cpu = summarise(times.cpu_us);
     }
     rows.push_back(r);
   };
   [[maybe_unused]] const std::size_t maif_mv_row = rows.size();  // the MAIF steps the anchors are compared with
-  add("maif", std::string(Mv::name), "fast", 1, mv_macs,
-      time_maif<float, Mv, DecoderPath::fast>(steps, 1, checksum, cpu_samples, faults));
-  add("maif", std::string(Mv::name), "fast", 10, mv_macs,
-      time_maif<float, Mv, DecoderPath::fast>(steps, 10, checksum, cpu_samples, faults));
-  add("maif", std::string(Mv::name), "reference", 1, mv_macs,
-      time_maif<float, Mv, DecoderPath::reference>(reference_steps, 1, checksum, cpu_samples, faults));
+  using enum TimedScalar;
+  using enum TimedPath;
+  add("maif", mv.name, "fast", 1, mv_macs, time_mvae128(float32, fast, steps, 1, checksum));
+  add("maif", mv.name, "fast", 10, mv_macs, time_mvae128(float32, fast, steps, 10, checksum));
+  add("maif", mv.name, "reference", 1, mv_macs, time_mvae128(float32, reference, reference_steps, 1, checksum));
   // The fixed-point step (Q15.16 law, int16 decoders) where the model carries integer weights.
   [[maybe_unused]] std::size_t maif_q16_row = 0, maif_q8_row = 0;
-  if constexpr (QuantizedMaifModel<Mv>) {
+  if (mv.has_int16) {
     maif_q16_row = rows.size();
-    add("maif-q16", std::string(Mv::name), "int16 fast", 1, mv_macs,
-        time_maif<Q15_16, Mv, DecoderPath::fast>(q16_steps, 1, checksum, cpu_samples, faults));
-    add("maif-q16", std::string(Mv::name), "int16 fast", 10, mv_macs,
-        time_maif<Q15_16, Mv, DecoderPath::fast>(q16_steps, 10, checksum, cpu_samples, faults));
-    add("maif-q16", std::string(Mv::name), "int16 ref", 1, mv_macs,
-        time_maif<Q15_16, Mv, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples, faults));
-#ifdef MAIF_BENCH_HAVE_INT8
+    add("maif-q16", mv.name, "int16 fast", 1, mv_macs, time_mvae128(q15_16_int16, fast, q16_steps, 1, checksum));
+    add("maif-q16", mv.name, "int16 fast", 10, mv_macs, time_mvae128(q15_16_int16, fast, q16_steps, 10, checksum));
+    add("maif-q16", mv.name, "int16 ref", 1, mv_macs,
+        time_mvae128(q15_16_int16, reference, std::max(10, reference_steps / 2), 1, checksum));
+  }
+  if (mv.has_int8) {
     maif_q8_row = rows.size();
-    add("maif-q8", std::string(Mv::name), "int8 fast", 1, mv_macs,
-        time_maif<Q15_16, MvaeModel8, DecoderPath::fast>(q16_steps, 1, checksum, cpu_samples, faults));
-    add("maif-q8", std::string(Mv::name), "int8 fast", 10, mv_macs,
-        time_maif<Q15_16, MvaeModel8, DecoderPath::fast>(q16_steps, 10, checksum, cpu_samples, faults));
-#endif
-  } else {
-    (void)q16_steps;
+    add("maif-q8", mv.name, "int8 fast", 1, mv_macs, time_mvae128(q15_16_int8, fast, q16_steps, 1, checksum));
+    add("maif-q8", mv.name, "int8 fast", 10, mv_macs, time_mvae128(q15_16_int8, fast, q16_steps, 10, checksum));
   }
   [[maybe_unused]] const std::size_t maif_pa_row = rows.size();
-  add("maif", std::string(Pa::name), "fast", 1, pa_macs,
-      time_maif<float, Pa, DecoderPath::fast>(paper_steps, 1, checksum, cpu_samples, faults));
-  add("maif", std::string(Pa::name), "reference", 1, pa_macs,
-      time_maif<float, Pa, DecoderPath::reference>(std::max(10, reference_steps / 2), 1, checksum, cpu_samples, faults));
+  add("maif", pa.name, "fast", 1, pa_macs, time_paper(fast, paper_steps, 1, checksum));
+  add("maif", pa.name, "reference", 1, pa_macs, time_paper(reference, std::max(10, reference_steps / 2), 1, checksum));
 #ifdef MAIF_BENCH_HAVE_ANCHOR
   std::vector<AnchorComparison> comparisons;
   auto add_anchor = [&](const std::string& anchor, const std::string& model, std::size_t maif_row, const Agreement& a,
-                        const std::string& path, std::uint64_t macs, const std::vector<double>& us) {
+                        const std::string& path, std::uint64_t macs, const StepTimes& times) {
     comparisons.push_back({anchor, model, rows.size(), maif_row, a});
-    add(anchor, model, path, 1, macs, us);
+    add(anchor, model, path, 1, macs, times);
   };
 #endif
 #ifdef MAIF_BENCH_HAVE_TORCH
   const std::string torch_name = "libtorch " + maif::bench::torch_version();
-  add_anchor(torch_name, std::string(Mv::name), maif_mv_row, torch_agreement_mv, "autograd", mv_macs,
-             time_anchor<Mv>(*torch_mv, torch_steps, checksum, cpu_samples));
-  add_anchor(torch_name, std::string(Pa::name), maif_pa_row, torch_agreement_pa, "autograd", pa_macs,
-             time_anchor<Pa>(*torch_pa, torch_paper_steps, checksum, cpu_samples));
+  add_anchor(torch_name, mv.name, maif_mv_row, torch_agreement_mv, "autograd", mv_macs,
+             time_anchor(*torch_mv, mv, torch_steps, checksum));
+  add_anchor(torch_name, pa.name, maif_pa_row, torch_agreement_pa, "autograd", pa_macs,
+             time_anchor(*torch_pa, pa, torch_paper_steps, checksum));
 #endif
 #ifdef MAIF_BENCH_HAVE_DNNL
   const std::string dnnl_name = "oneDNN";
-  add_anchor(dnnl_name, std::string(Mv::name), maif_mv_row, dnnl_agreement_mv, "primitives", mv_macs,
-             time_anchor<Mv>(*dnnl_mv, dnnl_steps, checksum, cpu_samples));
-  add_anchor(dnnl_name, std::string(Pa::name), maif_pa_row, dnnl_agreement_pa, "primitives", pa_macs,
-             time_anchor<Pa>(*dnnl_pa, dnnl_paper_steps, checksum, cpu_samples));
+  add_anchor(dnnl_name, mv.name, maif_mv_row, dnnl_agreement_mv, "primitives", mv_macs,
+             time_anchor(*dnnl_mv, mv, dnnl_steps, checksum));
+  add_anchor(dnnl_name, pa.name, maif_pa_row, dnnl_agreement_pa, "primitives", pa_macs,
+             time_anchor(*dnnl_pa, pa, dnnl_paper_steps, checksum));
 #endif
-  const Paif<float, 7> paif(PaifParameters<float, 7>{}, panda_joint_limits<float>());
-  const Bpc<float, 7> bpc(libfranka_joint_impedance<float>(), panda_joint_limits<float>());
-  add("paif", "-", "-", 0, 0, time_baseline(paif, steps, checksum));
-  add("bpc", "-", "-", 0, 0, time_baseline(bpc, steps, checksum));
+  add("paif", "-", "-", 0, 0, time_paif(steps, checksum));
+  add("bpc", "-", "-", 0, 0, time_bpc(steps, checksum));
 
   // The FLOP-bound limit of a step: its multiply-adds at the GEMM peak.
   auto flop_bound_us = [&](std::uint64_t macs) { return 2.0 * static_cast<double>(macs) / (peak * 1e3); };
 
   std::printf("maif-bench: CPU %d, one thread, steady_clock per step, nearest-rank percentiles, float\n", cpu);
   std::printf("peak (best Eigen float GEMM 512^3, same flags): %.1f GFLOP/s; FLOP-bound limit of a step: %.1f us (%s), "
-              "%.1f us (%s)\n", peak, flop_bound_us(mv_macs), std::string(Mv::name).c_str(), flop_bound_us(pa_macs),
-              std::string(Pa::name).c_str());
+              "%.1f us (%s)\n", peak, flop_bound_us(mv_macs), mv.name.c_str(), flop_bound_us(pa_macs),
+              pa.name.c_str());
   std::printf("%-14s %-15s %-10s %6s %8s %9s %9s %9s %9s %9s %8s %8s\n", "ctrl", "model", "path", "vis/N", "steps",
               "p50 us", "p99 us", "p99.9 us", "max us", "MMAC/st", "GFLOP/s", "of peak");
   for (const Row& r : rows) {
@@ -544,19 +381,19 @@ int main(int argc, char** argv) {
 #endif
   std::printf("targets (issue 14, thread CPU): >= 80 %% of the FLOP-bound limit at p50 (MAIF %s %.0f %%, %s %.0f %%); "
               "%s p99.9 <= 300 us (%.1f us).\n",
-              std::string(Mv::name).c_str(), 100.0 * flop_bound_us(mv_macs) / rows[maif_mv_row].cpu.p50,
-              std::string(Pa::name).c_str(), 100.0 * flop_bound_us(pa_macs) / rows[maif_pa_row].cpu.p50,
-              std::string(Mv::name).c_str(), rows[maif_mv_row].cpu.p999);
-  if constexpr (QuantizedMaifModel<Mv>) {
+              mv.name.c_str(), 100.0 * flop_bound_us(mv_macs) / rows[maif_mv_row].cpu.p50,
+              pa.name.c_str(), 100.0 * flop_bound_us(pa_macs) / rows[maif_pa_row].cpu.p50,
+              mv.name.c_str(), rows[maif_mv_row].cpu.p999);
+  if (mv.has_int16) {
     const Row& f = rows[maif_mv_row];
     const Row& q = rows[maif_q16_row];
     std::printf("fixed point (issue 13, thread CPU): the int16 MAIF step is %.2fx faster than float's fast path at p50 "
                 "(target >= 1.5x), %.2fx at p99.9.\n", f.cpu.p50 / q.cpu.p50, f.cpu.p999 / q.cpu.p999);
-#ifdef MAIF_BENCH_HAVE_INT8
-    const Row& q8 = rows[maif_q8_row];
-    std::printf("fixed point, int8 decoders: %.2fx float's fast path at p50, %.2fx at p99.9 (reported; no target).\n",
-                f.cpu.p50 / q8.cpu.p50, f.cpu.p999 / q8.cpu.p999);
-#endif
+    if (mv.has_int8) {
+      const Row& q8 = rows[maif_q8_row];
+      std::printf("fixed point, int8 decoders: %.2fx float's fast path at p50, %.2fx at p99.9 (reported; no target).\n",
+                  f.cpu.p50 / q8.cpu.p50, f.cpu.p999 / q8.cpu.p999);
+    }
   }
   std::uint64_t all_faults = 0;
   for (const Row& r : rows) all_faults += r.faults;
@@ -574,8 +411,8 @@ int main(int argc, char** argv) {
   j["percentiles"] = "nearest-rank, one steady_clock sample per step";
   j["inputs"] = "closed loop on a decoupled 7-joint plant, paper's five goals 4 s each, fixed synthetic camera and goal images";
   j["peak_gemm_gflops"] = peak;
-  j["flop_bound_limit_us"] = {{std::string(Mv::name), flop_bound_us(mv_macs)}, {std::string(Pa::name), flop_bound_us(pa_macs)}};
-  j["mvae128_weights"] = std::string(Mv::weights_file);
+  j["flop_bound_limit_us"] = {{mv.name, flop_bound_us(mv_macs)}, {pa.name, flop_bound_us(pa_macs)}};
+  j["mvae128_weights"] = mv.weights_file;
   for (const Row& r : rows) {
     nlohmann::ordered_json e;
     e["controller"] = r.name;
@@ -609,7 +446,7 @@ int main(int argc, char** argv) {
 #endif
 #ifdef MAIF_BENCH_HAVE_DNNL
   j["onednn"]["version"] = maif::bench::dnnl_version();
-  j["onednn"]["tuning"] = {{std::string(Mv::name), dnnl_mv->tuning()}, {std::string(Pa::name), dnnl_pa->tuning()}};
+  j["onednn"]["tuning"] = {{mv.name, dnnl_mv->tuning()}, {pa.name, dnnl_pa->tuning()}};
   j["onednn"]["what"] = "batch 1, one thread: primitives created once, weights reordered once; both decoders forward "
                         "(inner_product / deconvolution + eltwise post-ops) and backward_data + eltwise backward; "
                         "activation reorders included";
