@@ -74,7 +74,8 @@ int main() {
   measure("unsliced", 100, 1, true, periods, calibration);
   measure("sliced 50", 100, 50, true, periods, calibration);
   measure("sliced 100", 100, 100, true, periods, calibration);
-  // The slicing that fits the joint pathway's leftover (480k - ~402k per period): one frame per second.
+  // One frame per second, sliced over its 1000 periods: what fits beside the joint pathway (~278k of the
+  // 480k per period; README, "Time-sliced visual pathway").
   measure("sliced 1000", 1000, 1000, true, 1000, calibration);
   std::printf("m7-mvae128: DONE\n");
   return 0;

@@ -474,8 +474,26 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
       return;
     }
 #endif
+    // dx += d_o W[o, :] over o in order: contiguous rows, no gather. Four rows per pass over dx, each
+    // dx[i] still summed o = 0, 1, 2, ... with one rounding per product and per sum (the same bits as one
+    // row per pass), but loaded and stored once per four rows: on a Cortex-M7 (no FMA contraction in
+    // the pinned build) 3.5 instead of 5 instructions per multiply-add.
     for (std::size_t i = 0; i < in; ++i) dx[i] = T(0);
-    for (std::size_t o = 0; o < out; ++o) {  // dx += d_o W[o, :]: contiguous rows, no gather
+    constexpr std::size_t rows = 4, whole_rows = out / rows * rows;
+    for (std::size_t o = 0; o < whole_rows; o += rows) {
+      const float* w0 = &L::weight[o * in];
+      const float *w1 = w0 + in, *w2 = w1 + in, *w3 = w2 + in;
+      const T d0 = dy[o], d1 = dy[o + 1], d2 = dy[o + 2], d3 = dy[o + 3];
+      for (std::size_t i = 0; i < in; ++i) {
+        T acc = dx[i];
+        acc += T(w0[i]) * d0;
+        acc += T(w1[i]) * d1;
+        acc += T(w2[i]) * d2;
+        acc += T(w3[i]) * d3;
+        dx[i] = acc;
+      }
+    }
+    for (std::size_t o = whole_rows; o < out; ++o) {
       const float* w = &L::weight[o * in];
       const T d = dy[o];
       for (std::size_t i = 0; i < in; ++i) dx[i] += T(w[i]) * d;
