@@ -15,6 +15,7 @@
 #include "maif/kernel/maif.hpp"
 #include "maif/kernel/maif_fixed.hpp"
 #include "maif/kernel/maif_parameters.hpp"
+#include "maif/kernel/maif_state.hpp"
 #include "maif/kernel/model.hpp"
 #include "maif/kernel/paif.hpp"
 #include "maif/kernel/q_formats.hpp"

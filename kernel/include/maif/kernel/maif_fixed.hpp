@@ -32,7 +32,9 @@
 #include <cstdint>
 
 #include "maif/kernel/fixed_point.hpp"
-#include "maif/kernel/maif.hpp"
+#include "maif/kernel/joint_limits.hpp"
+#include "maif/kernel/maif_parameters.hpp"
+#include "maif/kernel/maif_state.hpp"
 #include "maif/kernel/q_formats.hpp"
 #include "maif/kernel/quantized_decoder.hpp"
 
