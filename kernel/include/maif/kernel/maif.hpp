@@ -7,7 +7,8 @@
 // Model: a MaifModel (model.hpp), as maif-codegen emits them (`maif::model::<name>`, header
 // "maif/model/<name>.hpp"): decoders Model::visual_decoder / proprio_decoder, normalisation
 // Model::q_mean / q_std, sensory variances Model::sigma_q (per joint, rad^2) and Model::sigma_v (per
-// pixel). Parameters: maif_parameters.hpp (the paper's defaults and the one tuned set). Conversions:
+// pixel). Parameters: maif_parameters.hpp (the paper's defaults and the one tuned set). The goal,
+// state, workspace and output types: maif_state.hpp (shared with the fixed-point Maif). Conversions:
 //   joints   dec_q predicts normalised joints: mu = q_mean + q_std * g_q_n(z) [rad]. A joint error e
 //            in rad enters the VJP at the normalised output as q_std * e (chain rule).
 //   images   dec_v predicts [0,1] intensities; camera and goal images are [0,1], H x W row-major.
