@@ -65,7 +65,7 @@ struct maif_model {
   const char* (*params_check)(const maif_maif_params*);
   std::size_t size, align;
   maif_error (*init)(const maif_model*, void*, const maif_maif_params*, const maif_limits*, maif_maif**);
-  maif_error (*reset)(maif_maif*, const maif_sensors*, const float*, std::uint32_t);
+  maif_error (*reset)(maif_maif*, const maif_sensors*, const float*, std::uint32_t, float joint_noise_sd);
   maif_error (*step)(maif_maif*, const maif_sensors*, const float*, const float*, const float*, int,
                      maif_maif_output*);
 };

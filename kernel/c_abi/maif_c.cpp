@@ -231,12 +231,17 @@ maif_error maif_maif_init(const maif_model* model, void* memory, size_t size, co
   return model->init(model, memory, params, limits, handle);
 }
 
-maif_error maif_maif_reset(maif_maif* handle, const maif_sensors* initial, const float* image,
-                           uint32_t warm_up_iterations) {
+maif_error maif_maif_reset_with_noise(maif_maif* handle, const maif_sensors* initial, const float* image,
+                                      uint32_t warm_up_iterations, float joint_noise_sd) {
   if (!handle || !initial) return MAIF_E_NULL;
   maif::c_abi::MaifBlockHeader* h = maif_header(handle);
   if (!h) return MAIF_E_NOT_INITIALISED;
-  return h->model->reset(handle, initial, image, warm_up_iterations);
+  return h->model->reset(handle, initial, image, warm_up_iterations, joint_noise_sd);
+}
+
+maif_error maif_maif_reset(maif_maif* handle, const maif_sensors* initial, const float* image,
+                           uint32_t warm_up_iterations) {
+  return maif_maif_reset_with_noise(handle, initial, image, warm_up_iterations, 0.0f);
 }
 
 maif_error maif_maif_step(maif_maif* handle, const maif_sensors* sensors, const float* image,

@@ -105,6 +105,7 @@ void info(maif_model_info* out) {
   out->image_height = static_cast<std::uint32_t>(Model::image_height);
   out->image_width = static_cast<std::uint32_t>(Model::image_width);
   out->latent_size = static_cast<std::uint32_t>(Model::latent_size);
+  out->joint_noise_input = k::uses_precision_fusion<Model> ? 1 : 0;
 }
 
 void default_params(maif_maif_params* params) { from_parameters(Parameters{}, params); }
@@ -122,12 +123,16 @@ maif_error init(const maif_model* model, void* memory, const maif_maif_params* p
   return MAIF_OK;
 }
 
-maif_error reset(maif_maif* handle, const maif_sensors* initial, const float* image, std::uint32_t warm_up) {
+maif_error reset(maif_maif* handle, const maif_sensors* initial, const float* image, std::uint32_t warm_up,
+                 float joint_noise_sd) {
   MaifBlock* b = reinterpret_cast<MaifBlock*>(handle);
   b->started = false;
+  // NaN fails both comparisons, +Inf the second (0x1.fffffep127 is the largest finite float).
+  if (!(joint_noise_sd >= 0.0f) || !(joint_noise_sd <= 0x1.fffffep127f)) return MAIF_E_PARAMETERS;
   const Sensors sensors = to_sensors(*initial);
   float z0[Model::latent_size];
-  k::encode_latent<float, Model>(sensors.q.data(), image, b->encoder, z0);  // a non-finite z0 faults reset
+  // A non-finite z0 faults reset.
+  k::encode_latent<float, Model>(sensors.q.data(), image, b->encoder, z0, joint_noise_sd);
   if (b->controller.reset(b->state, z0, sensors).fault()) return MAIF_E_NON_FINITE;
   if (b->controller.warm_up(b->state, b->workspace, sensors, image, static_cast<int>(warm_up)).fault())
     return MAIF_E_NON_FINITE;

@@ -1,7 +1,9 @@
 # The C interface (kernel/include/maif/maif.h): its contract in C++ (test_c_abi.cpp) and a C99 program
 # that closes the loop around the simulated Panda through it (closed_loop_example.c, plant_c.h).
+# fixture32p_random: a precision-fusion model through the C interface (maif_maif_reset_with_noise).
+maif_add_c_model(TARGET maif_c_fixture32p_random MODEL maif_model_fixture32p_random NAME fixture32p_random)
 maif_add_doctest(NAME c_abi_tests SOURCES test_c_abi.cpp
-  LIBS maif_c maif_c_fixture32 maif_kernel
+  LIBS maif_c maif_c_fixture32 maif_c_fixture32p_random maif_model_fixture32p_random maif_kernel
   LABELS sanitize)
 
 add_library(maif_test_plant_c STATIC plant_c.cpp)

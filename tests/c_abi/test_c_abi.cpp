@@ -12,9 +12,13 @@
 
 #include "allocation_counter.hpp"
 #include "maif/kernel/bpc.hpp"
+#include "maif/kernel/encoder.hpp"
+#include "maif/kernel/maif.hpp"
 #include "maif/kernel/paif.hpp"
 #include "maif/maif.h"
 #include "maif/model/fixture32.h"
+#include "maif/model/fixture32p_random.h"
+#include "maif/model/fixture32p_random.hpp"
 
 namespace {
 
@@ -164,6 +168,7 @@ TEST_CASE("C ABI: MAIF over the fixture model: descriptor, reset through the enc
   CHECK(std::strlen(info.weights_sha256) == 64);
   CHECK(info.image_height == 32);
   CHECK(info.latent_size == 64);
+  CHECK(info.joint_noise_input == 0);  // the paper's sum fusion
   CHECK(maif_maif_size(nullptr) == 0);
 
   maif_limits limits;
@@ -250,4 +255,70 @@ TEST_CASE("C ABI: MAIF with visual_slices spreads a frame's visual work over the
   CHECK(sliced_steps == std::vector<int>{3, 7, 11});
   CHECK(unsliced > 0.0f);
   CHECK(sliced == doctest::Approx(unsliced).epsilon(1e-5));
+}
+
+// The joint sensors' noise std at reset (maif_maif_reset_with_noise): a precision-fusion model's joint
+// encoder reads it and z0 follows it, bit for bit as the C++ encoder with the same std; the paper's
+// sum fusion has no such input and ignores it; an unusable std is refused and leaves the handle unstarted.
+TEST_CASE("C ABI: MAIF reset with the joint noise std: read by a precision-fusion model, ignored by the sum") {
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  std::vector<float> image(32 * 32);
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const maif_sensors s = rest_sensors();
+  // The first step's belief mu = g_q(z0) (no warm-up), after a reset with noise std `sd` (< 0: maif_maif_reset).
+  auto first_mu = [&](const maif_model* model, float sd) {
+    maif_maif_params p;
+    maif_maif_default_params(model, &p);
+    Block block(maif_maif_size(model), maif_maif_align(model));
+    maif_maif* h = nullptr;
+    REQUIRE(maif_maif_init(model, block.p, maif_maif_size(model), &p, &limits, &h) == MAIF_OK);
+    REQUIRE((sd < 0 ? maif_maif_reset(h, &s, image.data(), 0) : maif_maif_reset_with_noise(h, &s, image.data(), 0, sd)) ==
+            MAIF_OK);
+    maif_maif_output out{};
+    REQUIRE(maif_maif_step(h, &s, image.data(), goal, nullptr, 1, &out) == MAIF_OK);
+    return std::vector<float>(out.mu, out.mu + 7);
+  };
+
+  maif_model_info info{};
+  const maif_model* sum = &maif_model_fixture32;
+  maif_maif_model_info_get(sum, &info);
+  CHECK(info.joint_noise_input == 0);
+  CHECK(first_mu(sum, 0.5f) == first_mu(sum, -1.0f));
+
+  const maif_model* precision = &maif_model_fixture32p_random;
+  maif_maif_model_info_get(precision, &info);
+  CHECK(info.joint_noise_input == 1);
+  CHECK(first_mu(precision, 0.0f) == first_mu(precision, -1.0f));  // maif_maif_reset is std 0
+  const std::vector<float> noisy = first_mu(precision, 0.5f);
+  CHECK(noisy != first_mu(precision, 0.0f));
+  // The C++ kernel's encoder and decoder with the same std give the same bits.
+  using M = maif::model::fixture32p_random;
+  namespace k = maif::kernel;
+  auto encoder = std::make_unique<k::EncoderWorkspace<float, M>>();
+  float z0[M::latent_size];
+  k::encode_latent<float, M>(s.q, image.data(), *encoder, z0, 0.5f);
+  auto controller = std::make_unique<k::Maif<float, M, k::DecoderPath::fast>>(k::MaifParameters<float, M>{},
+                                                                              k::panda_joint_limits<float>());
+  auto state = std::make_unique<k::MaifState<float, M>>();
+  auto ws = std::make_unique<k::MaifWorkspace<float, M>>();
+  k::JointSensors<float, 7> sensors{};
+  for (std::size_t j = 0; j < 7; ++j) sensors.q[j] = s.q[j], sensors.qdot[j] = s.qdot[j];
+  REQUIRE(!controller->reset(*state, z0, sensors).fault());
+  const auto expected = controller->decode_joints(*state, *ws);
+  CHECK(std::memcmp(noisy.data(), expected.data(), sizeof(float) * 7) == 0);
+
+  // An unusable std: MAIF_E_PARAMETERS, and the handle is not started (even one that was).
+  maif_maif_params p;
+  maif_maif_default_params(precision, &p);
+  Block block(maif_maif_size(precision), maif_maif_align(precision));
+  maif_maif* h = nullptr;
+  REQUIRE(maif_maif_init(precision, block.p, maif_maif_size(precision), &p, &limits, &h) == MAIF_OK);
+  REQUIRE(maif_maif_reset_with_noise(h, &s, image.data(), 0, 0.1f) == MAIF_OK);
+  for (const float bad : {-0.1f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    CHECK(maif_maif_reset_with_noise(h, &s, image.data(), 0, bad) == MAIF_E_PARAMETERS);
+    maif_maif_output out{};
+    CHECK(maif_maif_step(h, &s, image.data(), goal, nullptr, 1, &out) == MAIF_E_NOT_RESET);
+  }
+  CHECK(maif_maif_reset_with_noise(nullptr, &s, image.data(), 0, 0.1f) == MAIF_E_NULL);
 }

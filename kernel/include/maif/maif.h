@@ -30,7 +30,7 @@
 extern "C" {
 #endif
 
-#define MAIF_ABI_VERSION 1
+#define MAIF_ABI_VERSION 2 /* 2: maif_model_info.joint_noise_input, maif_maif_reset_with_noise */
 #define MAIF_JOINTS 7
 
 /* What a call returns. Only MAIF_OK means the call did its work; a step that ran but held the
@@ -127,6 +127,9 @@ typedef struct maif_model_info {
   const char* architecture;   /* e.g. "mvae128" */
   const char* weights_sha256; /* SHA-256 (hex) of the weights file it was generated from */
   uint32_t image_height, image_width, latent_size;
+  int32_t joint_noise_input;  /* 1: the model's joint encoder reads the joint sensors' noise std at reset
+                                 (the precision fusion: pass it to maif_maif_reset_with_noise); 0: the
+                                 paper's sum fusion, which has no such input */
 } maif_model_info;
 
 #define MAIF_PIXEL_STD_MASK 0         /* w_p = sqrt(Sigma_v,p) / visual_mask_scale (the paper's code) */
@@ -173,6 +176,12 @@ maif_error maif_maif_init(const maif_model* model, void* memory, size_t size, co
  * then warm_up_iterations belief updates on the sensory terms (the paper: 300). */
 maif_error maif_maif_reset(maif_maif* handle, const maif_sensors* initial, const float* image,
                            uint32_t warm_up_iterations);
+/* The same, telling a precision-fusion model (maif_model_info.joint_noise_input) the joint sensors'
+ * noise std in rad (what an integrator knows of its encoders; 0: clean, as maif_maif_reset), which
+ * weighs the joints against the image in z0; a sum-fusion model ignores it. joint_noise_sd must be
+ * finite and >= 0, else MAIF_E_PARAMETERS (not started). */
+maif_error maif_maif_reset_with_noise(maif_maif* handle, const maif_sensors* initial, const float* image,
+                                      uint32_t warm_up_iterations, float joint_noise_sd);
 /* image: the latest camera frame or NULL; goal_image: NULL for no visual goal; new_frame: nonzero
  * when the frame arrived since the last step. */
 maif_error maif_maif_step(maif_maif* handle, const maif_sensors* sensors, const float* image,
