@@ -7,6 +7,7 @@
 // golden traces, data/golden/).
 #include <new>
 #include <tuple>
+#include <type_traits>
 
 #include "c_abi_common.hpp"
 #include "maif/kernel/encoder.hpp"
@@ -42,16 +43,30 @@ struct Model : maif::model::MAIF_C_MODEL {
 using Controller = k::Maif<float, Model, k::DecoderPath::fast>;
 using Parameters = k::MaifParameters<float, Model>;
 
+using Encoder = k::EncoderWorkspace<float, Model>;
+
+// The encoders' workspace and the controller's share one region of the block: the encoders run only in
+// reset, to compute z0, before the controller's workspace is first used, so reset builds the one, then
+// the other over it (both are arrays of floats: trivially destructible, nothing to end). For mvae128 this
+// saves the encoders' 262 KB of the block's RAM.
 struct MaifBlock {
   MaifBlockHeader header;
   bool started = false;
   Controller controller;
   Controller::State state{};
-  Controller::Workspace workspace{};
-  k::EncoderWorkspace<float, Model> encoder{};
+  alignas(Controller::Workspace) alignas(Encoder)
+      unsigned char shared[sizeof(Controller::Workspace) > sizeof(Encoder) ? sizeof(Controller::Workspace) : sizeof(Encoder)];
   MaifBlock(const maif_model* model, const Parameters& p, const k::JointLimits<float, MAIF_JOINTS>& l)
-      : header{maif_magic, model}, controller(p, l) {}
+      : header{maif_magic, model}, controller(p, l) {
+    new (shared) Controller::Workspace{};
+  }
+  Controller::Workspace& workspace() { return *std::launder(reinterpret_cast<Controller::Workspace*>(shared)); }
+  // Ends the workspace's lifetime: call workspace_again() before the controller runs.
+  Encoder& encoder_over_workspace() { return *new (shared) Encoder{}; }
+  void workspace_again() { new (shared) Controller::Workspace{}; }
 };
+static_assert(std::is_trivially_destructible_v<Controller::Workspace> && std::is_trivially_destructible_v<Encoder>,
+              "the encoder and controller workspaces share storage without destructors");
 
 Parameters to_parameters(const maif_maif_params& c) {
   Parameters p;
@@ -132,9 +147,10 @@ maif_error reset(maif_maif* handle, const maif_sensors* initial, const float* im
   const Sensors sensors = to_sensors(*initial);
   float z0[Model::latent_size];
   // A non-finite z0 faults reset.
-  k::encode_latent<float, Model>(sensors.q.data(), image, b->encoder, z0, joint_noise_sd);
+  k::encode_latent<float, Model>(sensors.q.data(), image, b->encoder_over_workspace(), z0, joint_noise_sd);
+  b->workspace_again();
   if (b->controller.reset(b->state, z0, sensors).fault()) return MAIF_E_NON_FINITE;
-  if (b->controller.warm_up(b->state, b->workspace, sensors, image, static_cast<int>(warm_up)).fault())
+  if (b->controller.warm_up(b->state, b->workspace(), sensors, image, static_cast<int>(warm_up)).fault())
     return MAIF_E_NON_FINITE;
   b->started = true;
   return MAIF_OK;
@@ -145,7 +161,7 @@ maif_error step(maif_maif* handle, const maif_sensors* sensors, const float* ima
   MaifBlock* b = reinterpret_cast<MaifBlock*>(handle);
   if (!b->started) return MAIF_E_NOT_RESET;
   const k::MaifGoal<float, MAIF_JOINTS> goal{to_vector(goal_q), goal_image};
-  const auto r = b->controller.step(b->state, b->workspace, to_sensors(*sensors), image, goal, new_frame != 0);
+  const auto r = b->controller.step(b->state, b->workspace(), to_sensors(*sensors), image, goal, new_frame != 0);
   from_vector(r.torque, out->torque);
   out->fault = fault_word(r.status);
   out->free_energy = r.free_energy;
