@@ -322,3 +322,38 @@ TEST_CASE("C ABI: MAIF reset with the joint noise std: read by a precision-fusio
   }
   CHECK(maif_maif_reset_with_noise(nullptr, &s, image.data(), 0, 0.1f) == MAIF_E_NULL);
 }
+
+// The block's encoder and decoder workspaces share one region (maif_c_model.cpp): a second reset, after
+// steps that filled the decoders' workspace, must start exactly as a fresh block does.
+TEST_CASE("C ABI: MAIF reset after steps gives the bits of a fresh block") {
+  const maif_model* model = &maif_model_fixture32;
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_maif_params p;
+  maif_maif_default_params(model, &p);
+  std::vector<float> image(32 * 32), other(32 * 32);
+  for (std::size_t i = 0; i < image.size(); ++i) {
+    image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+    other[i] = 0.5f + 0.4f * std::cos(0.03f * float(i));
+  }
+  const maif_sensors s = rest_sensors();
+  auto run = [&](maif_maif* h) {
+    REQUIRE(maif_maif_reset(h, &s, image.data(), 5) == MAIF_OK);
+    std::vector<maif_maif_output> outs(10);
+    for (auto& out : outs) REQUIRE(maif_maif_step(h, &s, image.data(), goal, image.data(), 1, &out) == MAIF_OK);
+    return outs;
+  };
+  Block fresh(maif_maif_size(model), maif_maif_align(model)), reused(maif_maif_size(model), maif_maif_align(model));
+  maif_maif* a = nullptr;
+  maif_maif* b = nullptr;
+  REQUIRE(maif_maif_init(model, fresh.p, maif_maif_size(model), &p, &limits, &a) == MAIF_OK);
+  REQUIRE(maif_maif_init(model, reused.p, maif_maif_size(model), &p, &limits, &b) == MAIF_OK);
+  REQUIRE(maif_maif_reset(b, &s, other.data(), 5) == MAIF_OK);
+  for (int k = 0; k < 7; ++k) {
+    maif_maif_output out{};
+    REQUIRE(maif_maif_step(b, &s, other.data(), goal, other.data(), 1, &out) == MAIF_OK);
+  }
+  const auto expected = run(a), again = run(b);
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    CHECK(std::memcmp(&expected[k], &again[k], sizeof(maif_maif_output)) == 0);
+}
