@@ -107,6 +107,7 @@ const char* maif_error_string(maif_error error) {
     case MAIF_E_NOT_INITIALISED: return "handle is not an initialised controller of this kind";
     case MAIF_E_NOT_RESET: return "step before a successful reset";
     case MAIF_E_NON_FINITE: return "reset with a non-finite sensor value or image";
+    case MAIF_E_VERSION: return "the model was built for another MAIF_ABI_VERSION";
   }
   return "unknown maif_error";
 }
@@ -201,30 +202,35 @@ maif::c_abi::MaifBlockHeader* maif_header(maif_maif* handle) {
   auto* h = reinterpret_cast<maif::c_abi::MaifBlockHeader*>(handle);
   return h && h->magic == maif::c_abi::maif_magic && h->model ? h : nullptr;
 }
+// Only a descriptor of this MAIF_ABI_VERSION has the operations where this library reads them (its first
+// member, the version, is where every version keeps it).
+bool usable(const maif_model* model) { return model && model->abi_version == MAIF_ABI_VERSION; }
 }  // namespace
 
 extern "C" {
 
 void maif_maif_model_info_get(const maif_model* model, maif_model_info* info) {
-  if (model && info) model->info(info);
+  if (usable(model) && info) model->info(info);
 }
 void maif_maif_default_params(const maif_model* model, maif_maif_params* params) {
-  if (model && params) model->default_params(params);
+  if (usable(model) && params) model->default_params(params);
 }
 void maif_maif_tuned_params(const maif_model* model, maif_maif_params* params, float dt) {
-  if (model && params) model->tuned_params(params, dt);
+  if (usable(model) && params) model->tuned_params(params, dt);
 }
 const char* maif_maif_params_check(const maif_model* model, const maif_maif_params* params) {
   if (!model) return "model pointer is NULL";
+  if (!usable(model)) return "the model was built for another MAIF_ABI_VERSION";
   if (!params) return "parameters pointer is NULL";
   return model->params_check(params);
 }
-size_t maif_maif_size(const maif_model* model) { return model ? model->size : 0; }
-size_t maif_maif_align(const maif_model* model) { return model ? model->align : 0; }
+size_t maif_maif_size(const maif_model* model) { return usable(model) ? model->size : 0; }
+size_t maif_maif_align(const maif_model* model) { return usable(model) ? model->align : 0; }
 
 maif_error maif_maif_init(const maif_model* model, void* memory, size_t size, const maif_maif_params* params,
                           const maif_limits* limits, maif_maif** handle) {
   if (!model) return MAIF_E_NULL;
+  if (!usable(model)) return MAIF_E_VERSION;
   const maif_error e = check_block(memory, size, model->size, model->align, params, limits, handle);
   if (e != MAIF_OK) return e;
   if (model->params_check(params)) return MAIF_E_PARAMETERS;

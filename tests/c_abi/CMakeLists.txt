@@ -5,6 +5,7 @@ maif_add_c_model(TARGET maif_c_fixture32p_random MODEL maif_model_fixture32p_ran
 maif_add_doctest(NAME c_abi_tests SOURCES test_c_abi.cpp
   LIBS maif_c maif_c_fixture32 maif_c_fixture32p_random maif_model_fixture32p_random maif_kernel
   LABELS sanitize)
+target_include_directories(c_abi_tests PRIVATE ${PROJECT_SOURCE_DIR}/kernel/c_abi)  # c_abi_common.hpp
 
 add_library(maif_test_plant_c STATIC plant_c.cpp)
 target_include_directories(maif_test_plant_c PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "c_abi_common.hpp"  // the descriptor's layout, to forge one of another ABI version
 #include "maif/kernel/bpc.hpp"
 #include "maif/kernel/encoder.hpp"
 #include "maif/kernel/maif.hpp"
@@ -94,7 +95,7 @@ TEST_CASE("C ABI: size and alignment queries, and init refuses misuse with the m
   maif_maif_output mo{};
   CHECK(maif_maif_step(reinterpret_cast<maif_maif*>(h), &s, nullptr, goal, nullptr, 0, &mo) == MAIF_E_NOT_INITIALISED);
 
-  for (int e = MAIF_OK; e <= MAIF_E_NON_FINITE; ++e) CHECK(std::strlen(maif_error_string(static_cast<maif_error>(e))) > 0);
+  for (int e = MAIF_OK; e <= MAIF_E_VERSION; ++e) CHECK(std::strlen(maif_error_string(static_cast<maif_error>(e))) > 0);
 }
 
 TEST_CASE("C ABI: PAIF and BPC give the C++ kernel's bits, flag faults and limits, and do not allocate") {
@@ -356,4 +357,30 @@ TEST_CASE("C ABI: MAIF reset after steps gives the bits of a fresh block") {
   const auto expected = run(a), again = run(b);
   for (std::size_t k = 0; k < expected.size(); ++k)
     CHECK(std::memcmp(&expected[k], &again[k], sizeof(maif_maif_output)) == 0);
+}
+
+// A model library built against another MAIF_ABI_VERSION (its descriptor's operations may sit elsewhere):
+// refused with MAIF_E_VERSION, never called.
+TEST_CASE("C ABI: a model descriptor of another ABI version is refused, not called") {
+  maif_model other = maif_model_fixture32;  // the same operations, another version number
+  other.abi_version = MAIF_ABI_VERSION - 1;
+  maif_limits limits;
+  maif_limits_panda(&limits);
+  maif_maif_params p;
+  maif_maif_default_params(&maif_model_fixture32, &p);
+  CHECK(maif_maif_size(&other) == 0);
+  CHECK(maif_maif_align(&other) == 0);
+  REQUIRE(maif_maif_params_check(&other, &p) != nullptr);
+  CHECK(std::strstr(maif_maif_params_check(&other, &p), "MAIF_ABI_VERSION") != nullptr);
+  maif_model_info info{};
+  maif_maif_model_info_get(&other, &info);
+  CHECK(info.name == nullptr);
+  maif_maif_params untouched{};
+  maif_maif_default_params(&other, &untouched);
+  CHECK(untouched.k_a == 0.0f);
+  Block block(maif_maif_size(&maif_model_fixture32), maif_maif_align(&maif_model_fixture32));
+  maif_maif* h = nullptr;
+  CHECK(maif_maif_init(&other, block.p, maif_maif_size(&maif_model_fixture32), &p, &limits, &h) == MAIF_E_VERSION);
+  CHECK(h == nullptr);
+  CHECK(std::strstr(maif_error_string(MAIF_E_VERSION), "MAIF_ABI_VERSION") != nullptr);
 }

@@ -44,7 +44,8 @@ typedef enum maif_error {
   MAIF_E_LIMITS = 5,           /* limits rejected: maif_limits_check() says why */
   MAIF_E_NOT_INITIALISED = 6,  /* the handle is not a block built by maif_X_init() */
   MAIF_E_NOT_RESET = 7,        /* step before a successful reset */
-  MAIF_E_NON_FINITE = 8        /* reset with a non-finite sensor value or image: not started */
+  MAIF_E_NON_FINITE = 8,       /* reset with a non-finite sensor value or image: not started */
+  MAIF_E_VERSION = 9           /* the model's descriptor was built for another MAIF_ABI_VERSION */
 } maif_error;
 
 /* One line describing an error code (static storage; never NULL). */
@@ -163,7 +164,9 @@ typedef struct maif_maif_output {
   int32_t visual_updated;      /* the visual decoder ran this step */
 } maif_maif_output;
 
-/* All of these return 0 / NULL / MAIF_E_NULL when model is NULL. */
+/* All of these return 0 / NULL / MAIF_E_NULL when model is NULL, and treat a model built against another
+ * MAIF_ABI_VERSION (a model library from another release) as unusable: no info or parameters, size 0,
+ * params_check says why, init returns MAIF_E_VERSION. */
 void maif_maif_model_info_get(const maif_model* model, maif_model_info* info);
 void maif_maif_default_params(const maif_model* model, maif_maif_params* params); /* the paper's, dt 1 ms */
 void maif_maif_tuned_params(const maif_model* model, maif_maif_params* params, float dt); /* the tuned set */
