@@ -171,7 +171,9 @@ void maif_maif_model_info_get(const maif_model* model, maif_model_info* info);
 void maif_maif_default_params(const maif_model* model, maif_maif_params* params); /* the paper's, dt 1 ms */
 void maif_maif_tuned_params(const maif_model* model, maif_maif_params* params, float dt); /* the tuned set */
 const char* maif_maif_params_check(const maif_model* model, const maif_maif_params* params);
-size_t maif_maif_size(const maif_model* model); /* controller + state + decoder and encoder workspaces */
+/* Bytes of a block: controller, state, and one workspace region the encoders use at reset and the
+ * decoders afterwards. */
+size_t maif_maif_size(const maif_model* model);
 size_t maif_maif_align(const maif_model* model);
 maif_error maif_maif_init(const maif_model* model, void* memory, size_t size, const maif_maif_params* params,
                           const maif_limits* limits, maif_maif** handle);
