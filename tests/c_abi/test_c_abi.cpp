@@ -43,6 +43,13 @@ maif_sensors rest_sensors() {
 
 constexpr float goal[7] = {0.5f, -0.1f, 0.2f, -1.6f, 0.3f, 1.5f, 0.6f};
 
+// A 32 x 32 camera frame for the fixture models: a smooth pattern in [0.1, 0.9].
+std::vector<float> fixture_image() {
+  std::vector<float> image(32 * 32);
+  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  return image;
+}
+
 }  // namespace
 
 TEST_CASE("C ABI: size and alignment queries, and init refuses misuse with the matching error code") {
@@ -187,8 +194,7 @@ TEST_CASE("C ABI: MAIF over the fixture model: descriptor, reset through the enc
   CHECK(maif_maif_init(nullptr, block.p, maif_maif_size(model), &p, &limits, &h) == MAIF_E_NULL);
   REQUIRE(maif_maif_init(model, block.p, maif_maif_size(model), &p, &limits, &h) == MAIF_OK);
 
-  std::vector<float> image(32 * 32);
-  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const std::vector<float> image = fixture_image();
   const maif_sensors s = rest_sensors();
   maif_maif_output out{};
   CHECK(maif_maif_step(h, &s, image.data(), goal, nullptr, 1, &out) == MAIF_E_NOT_RESET);
@@ -227,8 +233,7 @@ TEST_CASE("C ABI: MAIF with visual_slices spreads a frame's visual work over the
   p.visual_slices = 0;
   CHECK(maif_maif_params_check(model, &p) == nullptr);
 
-  std::vector<float> image(32 * 32);
-  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const std::vector<float> image = fixture_image();
   const maif_sensors s = rest_sensors();
   auto first_frame_error = [&](std::int32_t slices, std::vector<int>& updated_steps) {
     maif_maif_params q = p;
@@ -264,8 +269,7 @@ TEST_CASE("C ABI: MAIF with visual_slices spreads a frame's visual work over the
 TEST_CASE("C ABI: MAIF reset with the joint noise std: read by a precision-fusion model, ignored by the sum") {
   maif_limits limits;
   maif_limits_panda(&limits);
-  std::vector<float> image(32 * 32);
-  for (std::size_t i = 0; i < image.size(); ++i) image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
+  const std::vector<float> image = fixture_image();
   const maif_sensors s = rest_sensors();
   // The first step's belief mu = g_q(z0) (no warm-up), after a reset with noise std `sd` (< 0: maif_maif_reset).
   auto first_mu = [&](const maif_model* model, float sd) {
@@ -332,11 +336,9 @@ TEST_CASE("C ABI: MAIF reset after steps gives the bits of a fresh block") {
   maif_limits_panda(&limits);
   maif_maif_params p;
   maif_maif_default_params(model, &p);
-  std::vector<float> image(32 * 32), other(32 * 32);
-  for (std::size_t i = 0; i < image.size(); ++i) {
-    image[i] = 0.5f + 0.4f * std::sin(0.05f * float(i));
-    other[i] = 0.5f + 0.4f * std::cos(0.03f * float(i));
-  }
+  const std::vector<float> image = fixture_image();
+  std::vector<float> other(image.size());
+  for (std::size_t i = 0; i < other.size(); ++i) other[i] = 0.5f + 0.4f * std::cos(0.03f * float(i));
   const maif_sensors s = rest_sensors();
   auto run = [&](maif_maif* h) {
     REQUIRE(maif_maif_reset(h, &s, image.data(), 5) == MAIF_OK);
