@@ -15,6 +15,7 @@
 #include "maif/atomic_file.hpp"
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/model_io.hpp"
+#include "maif/nets/sha256.hpp"
 #include "maif/nets/trainer.hpp"
 #include "plots.hpp"
 
@@ -79,6 +80,7 @@ void run_train(const TrainOptions& o) {
   if (!nets::find_architecture(o.arch, s.architecture))
     throw std::invalid_argument("unknown architecture '" + o.arch + "' (" + nets::known_architectures() + ")");
   s.checkpoint_path = o.checkpoint.empty() ? o.out + ".checkpoint" : o.checkpoint;
+  if (!s.init_path.empty()) s.init_sha256 = nets::sha256_file_hex(s.init_path);
   const nets::Dataset data = nets::read_dataset(o.data);
   std::fprintf(stderr, "maif train: %zu samples %dx%d from %s, architecture %s, %d epochs, %d threads\n", data.size(),
                data.width, data.height, o.data.c_str(), o.arch.c_str(), s.epochs, s.threads);
@@ -117,11 +119,13 @@ void run_train(const TrainOptions& o) {
                  "\repoch %d: train loss %.5f, validation loss %.5f (image %.5f, joints %.5f), lr %.3g, %.1f s\n",
                  r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
                  r.learning_rate, r.seconds);
+    if (r.train.calibration != 0)
+      std::fprintf(stderr, "epoch %d: fusion calibration term (train mean) %.5f\n", r.epoch + 1, r.train.calibration);
     if (!o.log_json.empty()) {
       log += nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
                             {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
                             {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
-                            {"seconds", r.seconds}}
+                            {"train_calibration", r.train.calibration}, {"seconds", r.seconds}}
                  .dump() +
              '\n';
       maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);
@@ -170,6 +174,15 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--modality-dropout", s.loss.modality_dropout, "probability a sample loses one modality")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
+  cmd->add_option("--fusion-calibration", s.loss.fusion_calibration,
+                  "precision fusion: weight of the term that fits each encoder's log-variance to its own error "
+                  "against the clean joints' code (0: the fusion weight is learnt from the reconstruction)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--init", s.init_path,
+                  "fine-tune: start from these weights (.safetensors of the same architecture) and their "
+                  "normalisation, with a fresh optimiser and learning-rate schedule")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--validation", s.validation_fraction, "held-out fraction (the last samples)")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 0.9));

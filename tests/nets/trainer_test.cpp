@@ -177,6 +177,35 @@ TEST_CASE("a run stopped mid-epoch resumes from its batch checkpoint to the same
     CHECK(entry.path().filename() == "ckpt.safetensors");
 }
 
+TEST_CASE("fine-tuning starts from the given weights and normalisation, and records which file") {
+  TrainSettings s = tiny_settings();
+  s.epochs = 1;
+  const TrainedModel base = train(toy_data(), s).trained;
+  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "fine_tune";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "base.safetensors").string();
+  save_model(path, base);
+  TrainSettings tune = s;
+  tune.init_path = path;
+  tune.init_sha256 = "feed";  // what a checkpoint is checked by; the caller hashes the file
+  tune.adam.learning_rate = 1e-12;  // one epoch that cannot move the weights measurably
+  tune.seed = 99;                    // a fresh initialisation would differ everywhere
+  const TrainedModel tuned = train(toy_data(), tune).trained;
+  CHECK(tuned.training.at("init_sha256") == "feed");
+  CHECK(tuned.normalisation.q_mean == base.normalisation.q_mean);
+  for (std::size_t n = 0; n < 4; ++n)
+    for (std::size_t l = 0; l < base.model.networks()[n]->layers.size(); ++l) {
+      const auto& a = base.model.networks()[n]->layers[l];
+      const auto& b = tuned.model.networks()[n]->layers[l];
+      if (!a.weight.size()) continue;
+      CHECK((a.weight - b.weight).cwiseAbs().maxCoeff() < 1e-6f);
+    }
+  TrainSettings other = tune;  // the file must hold the architecture being trained
+  other.architecture = test::tiny_precision_architecture();
+  CHECK_THROWS(train(toy_data(), other));
+}
+
 TEST_CASE("bad settings and mismatched data are rejected") {
   TrainSettings s = tiny_settings();
   s.epochs = 0;
@@ -195,6 +224,13 @@ TEST_CASE("bad settings and mismatched data are rejected") {
   s.loss.joint_input_noise_rad = 0.0;  // a maximum without its minimum
   s.loss.joint_input_noise_rad_max = 0.5;
   CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: a joint input noise maximum needs a joint input noise (its minimum) > 0",
+                       std::invalid_argument);
+  s = tiny_settings();
+  s.loss.fusion_calibration = 1.0;  // the sum fusion has no log-variances to calibrate
+  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: fusion calibration needs a precision-fusion architecture, tiny32 sums",
+                       std::invalid_argument);
+  s.loss.fusion_calibration = -1.0;
+  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: fusion calibration weight must be a finite value >= 0",
                        std::invalid_argument);
   s = tiny_settings();
   s.architecture = mvae128();

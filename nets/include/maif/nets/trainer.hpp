@@ -36,6 +36,10 @@ struct TrainSettings {
   // setting is the one that exists already. Does not change the results, so a resume may change it.
   int checkpoint_every_batches = 0;
   bool resume = false;          // continue from checkpoint_path if it exists
+  // Fine-tuning: start from these weights and their normalisation instead of a fresh He
+  // initialisation (same architecture; a fresh Adam state and learning-rate schedule). init_sha256
+  // names the file in the settings a checkpoint is checked by. Empty init_path: train from scratch.
+  std::string init_path, init_sha256;
 };
 
 struct TrainSplit {
