@@ -119,13 +119,12 @@ void run_train(const TrainOptions& o) {
                  "\repoch %d: train loss %.5f, validation loss %.5f (image %.5f, joints %.5f), lr %.3g, %.1f s\n",
                  r.epoch + 1, r.train.total, r.validation.total, r.validation.image, r.validation.joint,
                  r.learning_rate, r.seconds);
-    if (r.train.calibration != 0)
-      std::fprintf(stderr, "epoch %d: fusion calibration term (train mean) %.5f\n", r.epoch + 1, r.train.calibration);
+
     if (!o.log_json.empty()) {
       log += nlohmann::json{{"epoch", r.epoch + 1},           {"train_loss", r.train.total},
                             {"validation_loss", r.validation.total}, {"validation_image", r.validation.image},
                             {"validation_joint", r.validation.joint}, {"learning_rate", r.learning_rate},
-                            {"train_calibration", r.train.calibration}, {"seconds", r.seconds}}
+                            {"seconds", r.seconds}}
                  .dump() +
              '\n';
       maif::write_file_atomically(o.log_json, log, maif::FileSync::rename_only);
@@ -174,11 +173,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--modality-dropout", s.loss.modality_dropout, "probability a sample loses one modality")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 0.99));
-  cmd->add_option("--fusion-calibration", s.loss.fusion_calibration,
-                  "precision fusion: weight of the term that fits each encoder's log-variance to its own error "
-                  "against the clean joints' code (0: the fusion weight is learnt from the reconstruction)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--fusion-weight-from-joints", s.loss.fusion_weight_from_joints,
+                "precision fusion: only the joint reconstruction trains the fusion weight (the means still learn "
+                "from the image too), so that the fused z is the best joint estimate");
   cmd->add_option("--init", s.init_path,
                   "fine-tune: start from these weights (.safetensors of the same architecture) and their "
                   "normalisation, with a fresh optimiser and learning-rate schedule")

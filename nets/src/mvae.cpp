@@ -55,15 +55,14 @@ void add_gradients(MvaeGradients<T>& into, const MvaeGradients<T>& from) {
     }
 }
 
-LossMeans loss_means(const LossSums& s, const Architecture& arch, double kl_weight, double fusion_calibration) {
+LossMeans loss_means(const LossSums& s, const Architecture& arch, double kl_weight) {
   LossMeans m;
   if (s.samples == 0) return m;
   const double n = static_cast<double>(s.samples);
   m.image = s.image / (n * static_cast<double>(arch.image_size()));
   m.joint = s.joint / (n * joint_count);
   m.kl = s.kl / (n * static_cast<double>(arch.latent_size()));
-  m.calibration = s.calibration / (n * static_cast<double>(arch.latent_size()));
-  m.total = m.image + m.joint + kl_weight * m.kl + fusion_calibration * m.calibration;
+  m.total = m.image + m.joint + kl_weight * m.kl;
   return m;
 }
 
@@ -95,20 +94,6 @@ Fused<T> fuse(T mu_q, T lq, T mu_v, T lv) {
   const T d = lq - lv;
   const T w = d > T(0) ? exp(-d) / (T(1) + exp(-d)) : T(1) / (T(1) + exp(d));
   return {w, w * mu_q + (T(1) - w) * mu_v, (lq < lv ? lq : lv) - log1p(exp(-abs(d)))};
-}
-
-// The calibration term of one expert's latent value (mvae.hpp): nll(e, l) and d nll / d l.
-template <class T>
-struct Calibration {
-  T nll, d_logvar;
-};
-template <class T>
-Calibration<T> calibration_term(T error, T logvar) {
-  using std::exp;
-  using std::log;
-  const T variance = exp(logvar), total = variance + T(calibration_variance_floor);
-  const T ratio = error * error / total;
-  return {T(0.5) * (ratio + log(total)), T(0.5) * variance / total * (T(1) - ratio)};
 }
 
 }  // namespace
@@ -152,8 +137,7 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
 
   struct Workspace {  // per thread, reused across calls (no allocation once the sizes settle)
     NetworkTape<T> tv, tq, tdv, tdq;
-    NetworkTape<T> tq_clean;  // fusion calibration: the clean joints' code
-    Matrix<T> image_error, d_image, dz_v, noisy_joints, proprio_input, clean_input, weight_q;
+    Matrix<T> image_error, d_image, dz_v, noisy_joints, proprio_input, weight_q;
     std::vector<double> noise_sd;
   };
   thread_local Workspace ws;
@@ -180,13 +164,6 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   const Matrix<T>& ev = tv.output();  // [mu_v; logvar_v]
   const Matrix<T>& eq = tq.output();  // mu_q (sum fusion) or [mu_q; logvar_q] (precision fusion)
   const bool precision = m.arch.fusion == Fusion::precision;
-  const bool calibrate = precision && s.fusion_calibration > 0;
-  const Matrix<T>* clean_code = &eq;  // t: rows 0..L-1 hold mu_q of the clean joints
-  if (calibrate && joint_input != &b.joints) {
-    const std::vector<double> clean_sd(static_cast<std::size_t>(n), 0.0);
-    forward(m.enc_q, proprio_input(m.arch, b.joints, clean_sd, ws.clean_input), ws.tq_clean);
-    clean_code = &ws.tq_clean.output();
-  }
   Matrix<T>& weight_q = ws.weight_q;  // precision fusion: each fused value's weight w on mu_q
   weight_q.resize(L, n);
 
@@ -233,28 +210,11 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   sums.joint = static_cast<double>(joint_error.squaredNorm());
   const Matrix<T> kl_terms = (T(-0.5) * (T(1) + logvar.array() - mu.array().square() - logvar.array().exp())).matrix();
   sums.kl = static_cast<double>(kl_terms.sum());
-  Matrix<T> d_calibration_lq, d_calibration_lv;  // d calibration sum / d logvar_q, logvar_v
-  if (calibrate) {
-    d_calibration_lq.resize(L, n);
-    d_calibration_lv.resize(L, n);
-    double total = 0;
-    for (Eigen::Index j = 0; j < n; ++j)
-      for (Eigen::Index k = 0; k < L; ++k) {
-        const T t = (*clean_code)(k, j);
-        const Calibration<T> cq = calibration_term(eq(k, j) - t, eq(L + k, j));
-        const Calibration<T> cv = calibration_term(ev(k, j) - t, ev(L + k, j));
-        total += static_cast<double>(cq.nll) + static_cast<double>(cv.nll);
-        d_calibration_lq(k, j) = cq.d_logvar;
-        d_calibration_lv(k, j) = cv.d_logvar;
-      }
-    sums.calibration = total;
-  }
   if (!grads) return sums;
 
   const T B = static_cast<T>(batch_size);
   const T image_scale = T(2) / (B * static_cast<T>(P)), joint_scale = T(2) / (B * T(joint_count));
   const T kl_scale = static_cast<T>(s.kl_weight) / (B * static_cast<T>(L));
-  const T calibration_scale = static_cast<T>(s.fusion_calibration) / (B * static_cast<T>(L));
   Matrix<T>& d_image = ws.d_image;
   d_image = (image_error.array().colwise() * pixel_weight.array()).matrix() * image_scale;
   const Matrix<T> d_joint = joint_error * joint_scale;
@@ -265,6 +225,9 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   const Matrix<T> dz = dz_v + dz_q;
   // d kl / d mu = mu, d kl / d logvar = (exp(logvar) - 1) / 2; z = mu + exp(logvar/2) eps.
   const Matrix<T> d_mu = dz + kl_scale * mu;
+  // What the fusion weight learns from (mvae.hpp): the whole reconstruction, or the joint term alone.
+  const bool w_from_joints = precision && s.fusion_weight_from_joints;
+  const Matrix<T> d_mu_for_weight = w_from_joints ? Matrix<T>(dz_q + kl_scale * mu) : Matrix<T>();
   Matrix<T> d_logvar = kl_scale * (T(0.5) * (logvar.array().exp() - T(1))).matrix();
   if (s.reparameterise)
     d_logvar.array() += dz.array() * eps.array() * (logvar.array() / T(2)).exp() / T(2);
@@ -280,18 +243,14 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
     // mu = w mu_q + (1 - w) mu_v, logvar = -log(exp(-lq) + exp(-lv)), w = sigmoid(lv - lq):
     // d mu / d lq = -(mu_q - mu_v) w (1 - w) = -d mu / d lv, d logvar / d lq = w, d logvar / d lv = 1 - w
     // (one expert alone: w = 1 or 0, and the same formulas give its own mean and log-variance).
-    // Calibrated, w is a constant here and the log-variances get the calibration term's gradient.
     for (Eigen::Index k = 0; k < L; ++k) {
       const T w = weight_q(k, j), dm = d_mu(k, j), dl = d_logvar(k, j);
-      const T d_lq_from_mu = use_q && use_v && !calibrate ? -(eq(k, j) - ev(k, j)) * w * (T(1) - w) * dm : T(0);
+      const T dm_w = w_from_joints ? d_mu_for_weight(k, j) : dm;
+      const T d_lq_from_mu = use_q && use_v ? -(eq(k, j) - ev(k, j)) * w * (T(1) - w) * dm_w : T(0);
       d_eq(k, j) = w * dm;
       d_eq(L + k, j) = d_lq_from_mu + w * dl;
       d_ev(k, j) = (T(1) - w) * dm;
       d_ev(L + k, j) = -d_lq_from_mu + (T(1) - w) * dl;
-      if (calibrate) {
-        d_eq(L + k, j) += calibration_scale * d_calibration_lq(k, j);
-        d_ev(L + k, j) += calibration_scale * d_calibration_lv(k, j);
-      }
     }
   }
   backward(m.enc_v, tv, d_ev, &(*grads)[0], static_cast<Matrix<T>*>(nullptr));

@@ -35,10 +35,9 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
     fail("joint input noise maximum must be a finite value >= 0");
   if (s.loss.joint_input_noise_rad_max > 0 && !(s.loss.joint_input_noise_rad > 0))
     fail("a joint input noise maximum needs a joint input noise (its minimum) > 0");
-  if (!(s.loss.fusion_calibration >= 0 && std::isfinite(s.loss.fusion_calibration)))
-    fail("fusion calibration weight must be a finite value >= 0");
-  if (s.loss.fusion_calibration > 0 && s.architecture.fusion != Fusion::precision)
-    fail("fusion calibration needs a precision-fusion architecture, " + std::string(s.architecture.name) + " sums");
+  if (s.loss.fusion_weight_from_joints && s.architecture.fusion != Fusion::precision)
+    fail("a fusion weight from the joints needs a precision-fusion architecture, " + std::string(s.architecture.name) +
+         " sums");
   if (!s.init_path.empty() && s.init_sha256.empty()) fail("an initial model needs its SHA-256");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
   if (s.checkpoint_every_batches < 0) fail("checkpoint interval must be >= 0 batches");
@@ -211,7 +210,7 @@ nlohmann::json settings_to_json(const TrainSettings& s) {
           {"seed", s.seed}};
   // Written only when set, so that the files of models trained before it existed keep their bytes.
   if (s.loss.joint_input_noise_rad_max > 0) j["joint_input_noise_rad_max"] = s.loss.joint_input_noise_rad_max;
-  if (s.loss.fusion_calibration > 0) j["fusion_calibration"] = s.loss.fusion_calibration;
+  if (s.loss.fusion_weight_from_joints) j["fusion_weight_from_joints"] = true;
   if (!s.init_path.empty()) j["init_sha256"] = s.init_sha256;
   return j;
 }
@@ -312,7 +311,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
       for (const auto& g : thread_grads) add_gradients(grads, g);  // fixed order: thread 0, 1, ...
       adam_step(state.trained.model, grads, state.adam, s.adam, lr);
       epoch_sums += sums;
-      running_total += loss_means(sums, arch, s.loss.kl_weight, s.loss.fusion_calibration).total;
+      running_total += loss_means(sums, arch, s.loss.kl_weight).total;
       ++batches_run;
       const auto every = static_cast<std::size_t>(s.checkpoint_every_batches);
       if (every > 0 && (b + 1) % every == 0 && b + 1 < batches) {
@@ -329,7 +328,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
         callbacks.on_batch(p);
       }
     }
-    EpochReport report{epoch, lr, loss_means(epoch_sums, arch, s.loss.kl_weight, s.loss.fusion_calibration),
+    EpochReport report{epoch, lr, loss_means(epoch_sums, arch, s.loss.kl_weight),
                        evaluate_loss(state.trained, data, split.validation, s.threads), 0};
     report.seconds = std::chrono::duration<double>(clock::now() - epoch_start).count();
     state.epochs_done = epoch + 1;

@@ -87,11 +87,11 @@ TEST_CASE("MVAE loss gradient equals finite differences for all four networks, s
  }
 }
 
-TEST_CASE("fusion calibration: log-variance rows follow the calibration term, mean rows the reconstruction") {
-  // With calibration the fusion weight and the means are constants in the calibration term, and the
-  // weight is a constant in the reconstruction (mvae.hpp). A bias of an encoder's last layer moves one
-  // output only: a mean row (w unchanged, the calibration's error held) must get exactly the
-  // reconstruction's derivative, a log-variance row exactly the calibration term's.
+TEST_CASE("fusion weight from the joints: log-variance rows get the joint term's derivative only") {
+  // With the setting, the image term's gradient does not reach the fusion weight w (mvae.hpp). A bias
+  // of an encoder's last layer moves one output only: a log-variance row moves w alone, so its
+  // gradient must be exactly the joint term's derivative; a mean row leaves w as it is, so its gradient
+  // is the whole loss's, as are the decoders'.
   const Architecture arch = test::tiny_precision_architecture();
   Mvae<double> m = make_mvae<double>(arch, 5);
   for (auto* net : m.networks())
@@ -105,25 +105,22 @@ TEST_CASE("fusion calibration: log-variance rows follow the calibration term, me
   s.joint_input_noise_rad = 0.02;
   s.joint_input_noise_rad_max = 0.5;
   s.joint_input_noise_fraction = 0.7;
-  s.fusion_calibration = 0.7;
+  s.fusion_weight_from_joints = true;
   const std::size_t B = 6;
-  const auto means = [&] { return loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, 0.0, s.fusion_calibration); };
-  const LossMeans at = means();
-  CHECK(at.calibration != 0);
-  CHECK(at.total == doctest::Approx(at.image + at.joint + 0.7 * at.calibration).epsilon(1e-12));
   MvaeGradients<double> g = zero_gradients(m);
   mvae_loss(m, w, batch, s, 11, B, &g);
   const auto derivative = [&](double& v, auto part) {
+    const auto at = [&] { return part(loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, 0.0)); };
     const double saved = v, h = 1e-6;
     v = saved + h;
-    const double up = part(means());
+    const double up = at();
     v = saved - h;
-    const double down = part(means());
+    const double down = at();
     v = saved;
     return (up - down) / (2 * h);
   };
-  const auto reconstruction = [](const LossMeans& l) { return l.image + l.joint; };
-  const auto calibration = [&](const LossMeans& l) { return s.fusion_calibration * l.calibration; };
+  const auto joints = [](const LossMeans& l) { return l.joint; };
+  const auto total = [](const LossMeans& l) { return l.total; };
   for (std::size_t net : {0u, 1u}) {  // enc_v, enc_q
     CAPTURE(net);
     auto& last = m.networks()[net]->layers.back();
@@ -131,50 +128,21 @@ TEST_CASE("fusion calibration: log-variance rows follow the calibration term, me
     for (Eigen::Index r = 0; r < last.bias.size(); ++r) {
       CAPTURE(r);
       const bool logvar_row = r >= 16;
-      const double fd = logvar_row ? derivative(last.bias[r], calibration) : derivative(last.bias[r], reconstruction);
+      const double fd = logvar_row ? derivative(last.bias[r], joints) : derivative(last.bias[r], total);
       CHECK(std::abs(fd - grad[r]) <= 1e-6 * (1e-3 + std::abs(fd)) + 1e-9);
-      if (logvar_row) CHECK(grad[r] != 0);
+      if (logvar_row) {  // and the image term would have given another value
+        const double whole = derivative(last.bias[r], total);
+        CHECK(std::abs(whole - fd) > 1e-6 * std::abs(fd));
+      }
     }
   }
-  for (std::size_t net : {2u, 3u}) {  // the decoders: the whole loss, which calibration does not touch
+  for (std::size_t net : {2u, 3u}) {
     auto& first = m.networks()[net]->layers.front();
     for (Eigen::Index r = 0; r < first.bias.size(); r += 5) {
-      const double fd = derivative(first.bias[r], [](const LossMeans& l) { return l.total; });
+      const double fd = derivative(first.bias[r], total);
       CHECK(std::abs(fd - g[net].front().bias[r]) <= 1e-6 * (1e-3 + std::abs(fd)) + 1e-9);
     }
   }
-}
-
-TEST_CASE("fusion calibration: the fitted log-variances track each expert's error") {
-  // Trained with calibration on the toy arm, a joint reading the encoder is told has noise std 0.3
-  // must end far less trusted than a clean one, whose error against the clean code is exactly 0
-  // (measured: mean logvar_q -8.5 clean against -3.2 noisy after these 800 steps).
-  const Architecture arch = test::tiny_precision_architecture();
-  Mvae<double> m = make_mvae<double>(arch, 7);
-  Normalisation norm;
-  const MvaeBatch<double> batch = toy_batch(32, norm);
-  const Vector<double> w = weights_of(norm);
-  LossSettings s{0.0, false, 0.0};
-  s.joint_input_noise_rad = 0.3;
-  s.joint_input_noise_fraction = 0.5;
-  s.fusion_calibration = 1.0;
-  AdamSettings adam;
-  adam.learning_rate = 3e-3;
-  AdamState<double> state = make_adam_state(m);
-  for (int step = 0; step < 800; ++step) {
-    MvaeGradients<double> g = zero_gradients(m);
-    mvae_loss(m, w, batch, s, static_cast<std::uint64_t>(step), 32, &g);
-    adam_step(m, g, state, adam, adam.learning_rate);
-  }
-  const auto mean_logvar_q = [&](double sd) {
-    Matrix<double> input(8, batch.joints.cols());
-    input.topRows(7) = batch.joints;
-    input.row(7).setConstant(sd);
-    NetworkTape<double> tape;
-    forward(m.enc_q, input, tape);
-    return tape.output().bottomRows(16).mean();
-  };
-  CHECK(mean_logvar_q(0.0) < mean_logvar_q(0.3) - 1.0);
 }
 
 TEST_CASE("precision fusion: each modality alone gives its own mean; together the more precise one dominates") {

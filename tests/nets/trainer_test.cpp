@@ -226,11 +226,9 @@ TEST_CASE("bad settings and mismatched data are rejected") {
   CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: a joint input noise maximum needs a joint input noise (its minimum) > 0",
                        std::invalid_argument);
   s = tiny_settings();
-  s.loss.fusion_calibration = 1.0;  // the sum fusion has no log-variances to calibrate
-  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: fusion calibration needs a precision-fusion architecture, tiny32 sums",
-                       std::invalid_argument);
-  s.loss.fusion_calibration = -1.0;
-  CHECK_THROWS_WITH_AS(train(toy_data(), s), "train: fusion calibration weight must be a finite value >= 0",
+  s.loss.fusion_weight_from_joints = true;  // the sum fusion has no fusion weight
+  CHECK_THROWS_WITH_AS(train(toy_data(), s),
+                       "train: a fusion weight from the joints needs a precision-fusion architecture, tiny32 sums",
                        std::invalid_argument);
   s = tiny_settings();
   s.architecture = mvae128();

@@ -9,7 +9,6 @@
 //   joint = mean_{b,j} (dec_q(z_b)_j - q_n,bj)^2                in normalised joint units
 //   kl    = mean_{b,k} -1/2 (1 + logvar - mu^2 - exp(logvar))   mu = mu_q + mu_v, logvar = logvar_v
 //   total = image + joint + kl_weight * kl                       (kl_weight 0 = the paper's code)
-//           + fusion_calibration * calibration                   (precision fusion only, below)
 // The paper writes the image term as MSE(x + P x, I + P I), which is the same thing.
 //
 // Joint-noise augmentation (LossSettings): the selected samples' encoder input is q_n + noise, the
@@ -20,17 +19,12 @@
 // fusion: z is the other expert's mean), so either encoder alone learns to give a usable z. Every random draw is keyed by (seed, sample id), so the
 // result does not depend on how a batch is split over threads.
 //
-// Fusion calibration (precision fusion, LossSettings::fusion_calibration > 0). Trained through the
-// reconstruction alone, the fusion weight w is whatever mix decodes best, which is not the more exact
-// expert: the image term pulls w towards the visual mean even where the clean joints are the better
-// estimate. With calibration on, w is a constant in the reconstruction's gradient and each expert's
-// log-variance is instead fitted, by a Gaussian negative log-likelihood, to its own mean's squared
-// distance from the clean joints' code t = mu_q(q_n, noise std 0) (means and t held constant there):
-//   calibration = mean_{b,k} [nll(mu_q - t, logvar_q) + nll(mu_v - t, logvar_v)]
-//   nll(e, l) = 1/2 (e^2 / (exp(l) + f) + log(exp(l) + f)),   f = calibration_variance_floor
-// so that exp(logvar) estimates each expert's error variance and w = sigmoid(lv - lq) is the
-// inverse-variance weight of two estimates of t. The floor keeps a clean joint reading's variance
-// (its error is exactly 0) finite.
+// Fusion weight from the joints (precision fusion, LossSettings::fusion_weight_from_joints). Trained
+// through the whole reconstruction, the fusion weight w is whatever mix decodes best overall, and the
+// image term pulls it towards the visual mean even where the clean joints are the better estimate of
+// the arm's state (mvae128p, README). With this setting only the joint term's gradient reaches w (that
+// is, the two log-variances); the means still get the whole reconstruction's. w then minimises the
+// joint error of the fused z, the state estimate the controller acts on.
 #include <array>
 #include <cstdint>
 #include <type_traits>
@@ -75,10 +69,8 @@ struct LossSettings {
   // [joint_input_noise_rad, joint_input_noise_rad_max] (precision fusion tells the encoder which).
   double joint_input_noise_rad_max = 0.0;
   std::array<double, joint_count> joint_input_noise_scale{1, 1, 1, 1, 1, 1, 1};
-  double fusion_calibration = 0.0;  // weight of the calibration term (0: w learnt from reconstruction)
+  bool fusion_weight_from_joints = false;  // precision fusion: only the joint term trains w (above)
 };
-
-inline constexpr double calibration_variance_floor = 1e-6;  // f above, in latent units squared
 
 // One mini-batch (or a thread's share of it): columns are samples.
 template <class T>
@@ -90,19 +82,18 @@ struct MvaeBatch {
 };
 
 struct LossSums {  // sums over the samples of a batch share; divide by the counts for means
-  double image = 0, joint = 0, kl = 0, calibration = 0;
+  double image = 0, joint = 0, kl = 0;
   std::size_t samples = 0;
   LossSums& operator+=(const LossSums& o) {
-    image += o.image; joint += o.joint; kl += o.kl; calibration += o.calibration; samples += o.samples;
+    image += o.image; joint += o.joint; kl += o.kl; samples += o.samples;
     return *this;
   }
 };
 
 struct LossMeans {
-  double image = 0, joint = 0, kl = 0, calibration = 0, total = 0;
+  double image = 0, joint = 0, kl = 0, total = 0;
 };
-LossMeans loss_means(const LossSums& sums, const Architecture& arch, double kl_weight,
-                     double fusion_calibration = 0.0);
+LossMeans loss_means(const LossSums& sums, const Architecture& arch, double kl_weight);
 
 // Loss of a batch share and, if grads is not null, adds d(total mean loss over a batch of
 // `batch_size` samples)/d(parameters) into it. pixel_weight = (1 + P)^2 per pixel.
