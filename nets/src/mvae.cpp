@@ -73,7 +73,7 @@ namespace {
 template <class T>
 const Matrix<T>& proprio_input(const Architecture& arch, const Matrix<T>& joints, const std::vector<double>& noise_sd,
                                Matrix<T>& storage) {
-  if (arch.fusion != Fusion::precision) return joints;
+  if (!arch.precision_fused()) return joints;
   storage.resize(joints.rows() + 1, joints.cols());
   storage.topRows(joints.rows()) = joints;
   for (Eigen::Index j = 0; j < joints.cols(); ++j) storage(joints.rows(), j) = static_cast<T>(noise_sd[static_cast<std::size_t>(j)]);
@@ -96,6 +96,24 @@ Fused<T> fuse(T mu_q, T lq, T mu_v, T lv) {
   return {w, w * mu_q + (T(1) - w) * mu_v, (lq < lv ? lq : lv) - log1p(exp(-abs(d)))};
 }
 
+// The joint expert's log-variance (architecture.hpp): logvar_q itself, or with the noise-aware fusion
+// log(exp(logvar_q) + sd^2 exp(logscale_q)); share = d result / d logvar_q (1 - share: d / d logscale_q).
+template <class T>
+struct JointLogvar {
+  T logvar, share;
+};
+template <class T>
+JointLogvar<T> joint_logvar(bool noise_aware, T lq, T ls, double sd) {
+  using std::exp;
+  using std::log;
+  using std::log1p;
+  if (!noise_aware || sd == 0) return {lq, T(1)};
+  const T ln = ls + T(2 * std::log(sd));  // log of the noise's share of the variance
+  const T hi = lq > ln ? lq : ln, lo = lq > ln ? ln : lq;
+  const T logvar = hi + log1p(exp(lo - hi));
+  return {logvar, exp(lq - logvar)};
+}
+
 }  // namespace
 
 template <class T>
@@ -116,9 +134,13 @@ Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>
   const Matrix<T>& eq = tape_q.output();
   const Matrix<T>& ev = tape_v.output();
   if (m.arch.fusion == Fusion::sum) return eq.topRows(L) + ev.topRows(L);
+  const bool noise_aware = m.arch.fusion == Fusion::precision_noise;
   Matrix<T> z(L, eq.cols());
   for (Eigen::Index j = 0; j < z.cols(); ++j)
-    for (Eigen::Index k = 0; k < L; ++k) z(k, j) = fuse(eq(k, j), eq(L + k, j), ev(k, j), ev(L + k, j)).mu;
+    for (Eigen::Index k = 0; k < L; ++k) {
+      const T lq = joint_logvar(noise_aware, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0), joint_noise_sd).logvar;
+      z(k, j) = fuse(eq(k, j), lq, ev(k, j), ev(L + k, j)).mu;
+    }
   return z;
 }
 
@@ -137,7 +159,7 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
 
   struct Workspace {  // per thread, reused across calls (no allocation once the sizes settle)
     NetworkTape<T> tv, tq, tdv, tdq;
-    Matrix<T> image_error, d_image, dz_v, noisy_joints, proprio_input, weight_q;
+    Matrix<T> image_error, d_image, dz_v, noisy_joints, proprio_input, weight_q, lq_used, lq_share;
     std::vector<double> noise_sd;
   };
   thread_local Workspace ws;
@@ -163,9 +185,24 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   forward(m.enc_q, proprio_input(m.arch, *joint_input, noise_sd, ws.proprio_input), tq);
   const Matrix<T>& ev = tv.output();  // [mu_v; logvar_v]
   const Matrix<T>& eq = tq.output();  // mu_q (sum fusion) or [mu_q; logvar_q] (precision fusion)
-  const bool precision = m.arch.fusion == Fusion::precision;
+  const bool precision = m.arch.precision_fused();
+  const bool noise_aware = m.arch.fusion == Fusion::precision_noise;
   Matrix<T>& weight_q = ws.weight_q;  // precision fusion: each fused value's weight w on mu_q
   weight_q.resize(L, n);
+  // The joint expert's log-variance per value, and its derivative's share on logvar_q.
+  Matrix<T>& lq_used = ws.lq_used;
+  Matrix<T>& lq_share = ws.lq_share;
+  if (precision) {
+    lq_used.resize(L, n);
+    lq_share.resize(L, n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index k = 0; k < L; ++k) {
+        const JointLogvar<T> jl = joint_logvar(noise_aware, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0),
+                                               noise_sd[static_cast<std::size_t>(j)]);
+        lq_used(k, j) = jl.logvar;
+        lq_share(k, j) = jl.share;
+      }
+  }
 
   Matrix<T> z(L, n), mu(L, n), logvar(L, n), eps = Matrix<T>::Zero(L, n);
   std::vector<Kept> kept(static_cast<std::size_t>(n));
@@ -178,16 +215,15 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
       logvar.col(j) = use_v ? Vector<T>(ev.col(j).tail(L)) : Vector<T>::Zero(L);
     } else if (use_q && use_v) {
       for (Eigen::Index k = 0; k < L; ++k) {
-        const Fused<T> f = fuse(eq(k, j), eq(L + k, j), ev(k, j), ev(L + k, j));
+        const Fused<T> f = fuse(eq(k, j), lq_used(k, j), ev(k, j), ev(L + k, j));
         weight_q(k, j) = f.w;
         mu(k, j) = f.mu;
         logvar(k, j) = f.logvar;
       }
     } else {  // one expert alone: its own mean and log-variance
-      const Matrix<T>& e = use_q ? eq : ev;
       weight_q.col(j).setConstant(use_q ? T(1) : T(0));
-      mu.col(j) = e.col(j).head(L);
-      logvar.col(j) = e.col(j).tail(L);
+      mu.col(j) = use_q ? Vector<T>(eq.col(j).head(L)) : Vector<T>(ev.col(j).head(L));
+      logvar.col(j) = use_q ? Vector<T>(lq_used.col(j)) : Vector<T>(ev.col(j).tail(L));
     }
     z.col(j) = mu.col(j);
     if (s.reparameterise && (use_v || precision)) {
@@ -247,8 +283,10 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
       const T w = weight_q(k, j), dm = d_mu(k, j), dl = d_logvar(k, j);
       const T dm_w = w_from_joints ? d_mu_for_weight(k, j) : dm;
       const T d_lq_from_mu = use_q && use_v ? -(eq(k, j) - ev(k, j)) * w * (T(1) - w) * dm_w : T(0);
+      const T d_lq = d_lq_from_mu + w * dl;  // d / d (the joint expert's log-variance)
       d_eq(k, j) = w * dm;
-      d_eq(L + k, j) = d_lq_from_mu + w * dl;
+      d_eq(L + k, j) = lq_share(k, j) * d_lq;
+      if (noise_aware) d_eq(2 * L + k, j) = (T(1) - lq_share(k, j)) * d_lq;
       d_ev(k, j) = (T(1) - w) * dm;
       d_ev(L + k, j) = -d_lq_from_mu + (T(1) - w) * dl;
     }

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "maif/nets/random.hpp"
+#include "maif/nets/safetensors.hpp"
 
 namespace maif::nets {
 namespace {
@@ -35,7 +36,7 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
     fail("joint input noise maximum must be a finite value >= 0");
   if (s.loss.joint_input_noise_rad_max > 0 && !(s.loss.joint_input_noise_rad > 0))
     fail("a joint input noise maximum needs a joint input noise (its minimum) > 0");
-  if (s.loss.fusion_weight_from_joints && s.architecture.fusion != Fusion::precision)
+  if (s.loss.fusion_weight_from_joints && !s.architecture.precision_fused())
     fail("a fusion weight from the joints needs a precision-fusion architecture, " + std::string(s.architecture.name) +
          " sums");
   if (!s.init_path.empty() && s.init_sha256.empty()) fail("an initial model needs its SHA-256");
@@ -229,6 +230,39 @@ LossMeans evaluate_loss(const TrainedModel& m, const Dataset& data, const std::v
   return loss_means(total, m.model.arch, 0.0);
 }
 
+Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const std::string& what) {
+  if (init.arch.name == arch.name) return init;
+  const auto fail = [&] {
+    throw std::invalid_argument("train: cannot fine-tune " + std::string(arch.name) + " from " + what +
+                                ", a model of architecture " + std::string(init.arch.name));
+  };
+  if (!(init.arch.fusion == Fusion::precision && arch.fusion == Fusion::precision_noise)) fail();
+  Mvae<float> grown = make_mvae<float>(arch, 0);
+  const auto from = init.networks();
+  const auto to = grown.networks();
+  for (std::size_t n = 0; n < from.size(); ++n) {
+    if (from[n]->layers.size() != to[n]->layers.size()) fail();
+    for (std::size_t l = 0; l < from[n]->layers.size(); ++l) {
+      const LayerParameters<float>& a = from[n]->layers[l];
+      LayerParameters<float>& b = to[n]->layers[l];
+      const bool widened = to[n] == &grown.enc_q && l + 1 == to[n]->layers.size();
+      if (!widened) {
+        if (a.weight.rows() != b.weight.rows() || a.weight.cols() != b.weight.cols() || a.bias.size() != b.bias.size())
+          fail();
+        b = a;
+        continue;
+      }
+      const Eigen::Index L = static_cast<Eigen::Index>(arch.latent_size());
+      if (a.weight.rows() != b.weight.rows() || a.weight.cols() != 2 * L || b.weight.cols() != 3 * L) fail();
+      b.weight.setZero();
+      b.bias.setZero();
+      b.weight.leftCols(2 * L) = a.weight;  // [in, out]: mu_q and logvar_q kept
+      b.bias.head(2 * L) = a.bias;
+    }
+  }
+  return grown;
+}
+
 TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallbacks& callbacks) {
   check_settings(s, data.size());
   const Architecture& arch = s.architecture;
@@ -247,8 +281,12 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
   // The image decoder predicts intensities: start its output at the training images' mean.
   state.trained.model.dec_v.layers.back().bias.setConstant(state.trained.normalisation.image_mean);
   if (!s.init_path.empty()) {  // fine-tuning: the given weights, and the normalisation they were trained with
-    TrainedModel init = load_model(s.init_path, &arch);
-    state.trained.model = std::move(init.model);
+    // The file's own architecture: this one (which may be a test's unnamed one), or a named one to grow.
+    const SafetensorsFile file = read_safetensors(s.init_path);
+    const auto name = file.metadata.find("architecture");
+    const bool same = name != file.metadata.end() && name->second == arch.name;
+    TrainedModel init = model_from_safetensors(file, s.init_path, same ? &arch : nullptr);
+    state.trained.model = fine_tuning_start(std::move(init.model), arch, s.init_path);
     state.trained.normalisation = std::move(init.normalisation);
   }
   state.trained.training = settings_to_json(s);  // what a checkpoint within the first epoch is checked by

@@ -17,6 +17,7 @@
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "maif/model/fixture32p_random.hpp"
+#include "maif/model/fixture32pn_random.hpp"
 #include "model_fixtures.hpp"
 
 namespace {
@@ -230,6 +231,18 @@ TEST_CASE("generated model fixture32p_random: the precision fusion's start-up z 
   maif::kernel::encode_latent<float, M>(q.data(), nullptr, *ws, clean.data(), 0.0f);
   maif::kernel::encode_latent<float, M>(q.data(), nullptr, *ws, noisy.data(), 0.7f);
   CHECK(clean != noisy);
+}
+
+TEST_CASE("generated model fixture32pn_random: the noise-aware fusion's start-up z equals the trainer's") {
+  using M = maif::model::fixture32pn_random;
+  static_assert(maif::kernel::uses_precision_fusion<M>);
+  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
+  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision_noise);
+  check_weights_bit_exact<M::proprio_encoder>(trained.model.enc_q);
+  for (const float sd : {0.0f, 0.05f, 0.7f}) {
+    CAPTURE(sd);
+    check_encoders_against_trainer<M>(trained, sd);
+  }
 }
 
 TEST_CASE("the generated header states its architecture's cost and shapes") {

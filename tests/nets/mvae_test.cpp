@@ -32,15 +32,16 @@ Vector<double> weights_of(const Normalisation& n) {
 
 }  // namespace
 
-TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and precision fusion") {
- for (const Architecture& arch : {test::tiny_architecture(), test::tiny_precision_architecture()}) {
+TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and both precision fusions") {
+ for (const Architecture& arch : {test::tiny_architecture(), test::tiny_precision_architecture(),
+                                  test::tiny_precision_noise_architecture()}) {
   CAPTURE(arch.name);
   Mvae<double> m = make_mvae<double>(arch, 3);
   for (auto* net : m.networks())
     for (auto& l : net->layers)
       if (l.bias.size()) l.bias.setConstant(0.01);
-  if (arch.fusion == Fusion::precision)  // log-variances apart, so that the fusion weights are not all 1/2
-    m.enc_q.layers.back().bias.tail(16).setConstant(-0.7);
+  if (arch.precision_fused())  // log-variances apart, so that the fusion weights are not all 1/2
+    m.enc_q.layers.back().bias.segment(16, 16).setConstant(-0.7);
   Normalisation norm;
   const MvaeBatch<double> batch = toy_batch(6, norm);
   const Vector<double> w = weights_of(norm);
@@ -176,6 +177,30 @@ TEST_CASE("precision fusion: each modality alone gives its own mean; together th
   // The noise std is an input of the joint encoder: a different std, a different z.
   CHECK((encode(m, none, &batch.joints, 0.3) - z_q).cwiseAbs().maxCoeff() > 0.0);
   CHECK_THROWS_AS(encode(m, none, &batch.joints, -1.0), std::invalid_argument);
+}
+
+TEST_CASE("noise-aware precision fusion: the joint variance is the network's plus sd^2 exp(logscale)") {
+  const Architecture arch = test::tiny_precision_noise_architecture();
+  Mvae<double> m = make_mvae<double>(arch, 5);
+  Normalisation norm;
+  const MvaeBatch<double> batch = toy_batch(4, norm);
+  const Matrix<double>* none = nullptr;
+  auto& q_last = m.enc_q.layers.back();  // weight [in, out]: outputs mu_q, logvar_q, logscale_q
+  q_last.weight.middleCols(16, 32).setZero();
+  q_last.bias.segment(16, 16).setConstant(-30.0);  // the network's own variance: e^-30
+  q_last.bias.segment(32, 16).setConstant(0.0);    // the noise's: sd^2
+  m.enc_v.layers.back().weight.rightCols(16).setZero();
+  m.enc_v.layers.back().bias.tail(16).setConstant(0.0);  // the image's: 1
+  const Matrix<double> z_v = encode(m, &batch.image_input, none);
+  for (const double sd : {0.0, 1.0, 1e6}) {
+    CAPTURE(sd);
+    const Matrix<double> z_q = encode(m, none, &batch.joints, sd);
+    const Matrix<double> z = encode(m, &batch.image_input, &batch.joints, sd);
+    // sd 0: var_q = e^-30, z = mu_q; sd 1: var_q = 1 + e^-30 = var_v, the mean; sd 1e6: z = mu_v
+    // (w = 1e-12 times a mu_q that grows with its input sd).
+    const Matrix<double> expected = sd == 0 ? z_q : sd == 1 ? Matrix<double>(0.5 * (z_q + z_v)) : z_v;
+    CHECK((z - expected).cwiseAbs().maxCoeff() < 1e-6);
+  }
 }
 
 TEST_CASE("image loss is the paper's MSE(x + P x, I + P I)") {

@@ -29,6 +29,16 @@ constexpr Architecture tiny_precision_architecture() {
   return a;
 }
 static_assert(architecture_is_consistent(tiny_precision_architecture()));
+// The noise-aware precision fusion: mu_q, logvar_q and logscale_q.
+constexpr Architecture tiny_precision_noise_architecture() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = tiny_precision_architecture();
+  a.name = "tiny32pn";
+  a.fusion = Fusion::precision_noise;
+  a.proprio_encoder = NetworkBuilder("enc_q", {8, 1, 1}).fc({32, 1, 1}, R).fc({3, 4, 4}, I).net;
+  return a;
+}
+static_assert(architecture_is_consistent(tiny_precision_noise_architecture()));
 static_assert(!architecture_is_consistent([] {  // a precision model's joint encoder needs the 8th input
   Architecture a = tiny_precision_architecture();
   a.proprio_encoder = tiny_architecture().proprio_encoder;

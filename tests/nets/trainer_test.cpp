@@ -206,6 +206,23 @@ TEST_CASE("fine-tuning starts from the given weights and normalisation, and reco
   CHECK_THROWS(train(toy_data(), other));
 }
 
+TEST_CASE("fine-tuning grows a precision-fusion model to the noise-aware fusion, with the same z at sd 0") {
+  const Mvae<float> p = make_mvae<float>(test::tiny_precision_architecture(), 3);
+  const Mvae<float> pn = fine_tuning_start(p, test::tiny_precision_noise_architecture(), "p");
+  const Dataset& d = toy_data();
+  const std::vector<std::size_t> idx{0, 1, 2, 3};
+  const Normalisation norm = compute_normalisation(d, idx);
+  const MvaeBatch<float> b = make_batch(d, norm, idx.data(), idx.size());
+  // At sd 0 the noise term is absent: the grown model fuses as the original (to rounding: Eigen
+  // blocks the wider product differently).
+  CHECK((encode(pn, &b.image_input, &b.joints, 0.0) - encode(p, &b.image_input, &b.joints, 0.0)).cwiseAbs().maxCoeff() < 1e-6f);
+  // With noise the grown model trusts the joints less (its variance adds sd^2 exp(0)).
+  CHECK((encode(pn, &b.image_input, &b.joints, 0.5) - encode(p, &b.image_input, &b.joints, 0.5)).cwiseAbs().maxCoeff() > 0.0f);
+  CHECK_THROWS_WITH_AS(fine_tuning_start(p, test::tiny_architecture(), "p.safetensors"),
+                       "train: cannot fine-tune tiny32 from p.safetensors, a model of architecture tiny32p",
+                       std::invalid_argument);
+}
+
 TEST_CASE("bad settings and mismatched data are rejected") {
   TrainSettings s = tiny_settings();
   s.epochs = 0;

@@ -13,7 +13,9 @@
 // shapes: joint_count + 1 inputs, 2 x latent_size outputs) reads the joint sensors' noise std [rad] as
 // the joint encoder's last input and gives [mu_q; logvar_q]; then, per latent value,
 //   z0 = w mu_q + (1 - w) mu_v,   w = 1 / (1 + exp(logvar_q - logvar_v)),
-// and without an image z0 = mu_q.
+// and without an image z0 = mu_q. With the noise-aware precision fusion (3 x latent_size joint encoder
+// outputs [mu_q; logvar_q; logscale_q]) the joint expert's log-variance is instead
+//   log(exp(logvar_q) + sd^2 exp(logscale_q))     (logvar_q itself at sd = 0).
 //
 // Plain reference loops (one output value at a time): this runs once before the loop starts, never in
 // the real-time step. Scalar-generic, no heap, no exceptions; the workspace is caller-owned and large
@@ -132,7 +134,9 @@ void encode_latent(const T* q, const T* image, EncoderWorkspace<T, Model>& ws, T
   constexpr std::size_t L = Model::latent_size;
   static_assert(std::tuple_element_t<0, Proprio>::desc.in.size() == Model::joint_count + (precision ? 1 : 0),
                 "joint encoder input: the joints (and the noise std)");
-  static_assert(encoder_detail::output_size<Proprio>() == (precision ? 2 : 1) * L, "joint encoder output");
+  constexpr std::size_t joint_outputs = encoder_detail::output_size<Proprio>();
+  constexpr bool noise_aware = precision && joint_outputs == 3 * L;
+  static_assert(precision ? joint_outputs == 2 * L || noise_aware : joint_outputs == L, "joint encoder output");
   static_assert(std::tuple_element_t<0, Visual>::desc.in.size() == Model::image_size, "image encoder input");
   static_assert(encoder_detail::output_size<Visual>() == 2 * L, "image encoder output: mu, logvar");
   for (std::size_t j = 0; j < Model::joint_count; ++j) ws.a[j] = (q[j] - T(Model::q_mean[j])) / T(Model::q_std[j]);
@@ -143,6 +147,18 @@ void encode_latent(const T* q, const T* image, EncoderWorkspace<T, Model>& ws, T
   // The visual encoder reuses both buffers: logvar_q waits in its own array.
   if constexpr (precision)
     for (std::size_t i = 0; i < L; ++i) ws.logvar_q[i] = zq[L + i];
+  if constexpr (noise_aware) {
+    if (joint_noise_sd > T(0)) {
+      using std::exp;
+      using std::log;
+      const T log_sd2 = T(2) * log(joint_noise_sd);
+      for (std::size_t i = 0; i < L; ++i) {  // log(exp(a) + exp(b)) without overflow
+        const T a = ws.logvar_q[i], b = zq[2 * L + i] + log_sd2;
+        const T hi = a > b ? a : b, lo = a > b ? b : a;
+        ws.logvar_q[i] = hi + log(T(1) + exp(lo - hi));
+      }
+    }
+  }
   for (std::size_t p = 0; p < Model::image_size; ++p)
     ws.a[p] = (image[p] - T(Model::image_mean)) / T(Model::image_std);
   const T* zv = encoder_detail::run_network<T, Visual>(ws.a.data(), ws.b.data());

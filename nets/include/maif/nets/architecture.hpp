@@ -72,8 +72,13 @@ struct NetworkDesc {
 
 inline constexpr int joint_count = 7;
 
-// How the two encoders' outputs form z (see the layout conventions above).
-enum class Fusion : std::uint8_t { sum, precision };
+// How the two encoders' outputs form z (see the layout conventions above). precision_noise is the
+// precision fusion with the joint expert's variance split into what the network sees and what the
+// sensor noise adds: the joint encoder gives [mu_q; logvar_q; logscale_q] and
+//   var_q = exp(logvar_q) + sd^2 exp(logscale_q)      sd = the joint sensors' noise std (its 8th input)
+// so that a clean reading (sd 0) keeps its own variance however smooth the network is in sd (with one
+// log-variance output, a ReLU network gave the same variance at sd 0 and 0.01: mvae128p, README).
+enum class Fusion : std::uint8_t { sum, precision, precision_noise };
 
 struct Architecture {
   std::string_view name;
@@ -84,8 +89,11 @@ struct Architecture {
 
   constexpr std::size_t latent_size() const { return latent.size(); }
   // The proprioceptive encoder's input: the joints, and for precision fusion the sensor noise std.
-  constexpr std::size_t proprio_input_size() const { return joint_count + (fusion == Fusion::precision ? 1 : 0); }
-  constexpr std::size_t proprio_output_size() const { return (fusion == Fusion::precision ? 2 : 1) * latent_size(); }
+  constexpr bool precision_fused() const { return fusion != Fusion::sum; }
+  constexpr std::size_t proprio_input_size() const { return joint_count + (precision_fused() ? 1 : 0); }
+  constexpr std::size_t proprio_output_size() const {
+    return (fusion == Fusion::precision_noise ? 3 : fusion == Fusion::precision ? 2 : 1) * latent_size();
+  }
   constexpr std::size_t image_size() const {
     return static_cast<std::size_t>(image_height) * image_width;
   }
@@ -252,6 +260,21 @@ constexpr Architecture mvae128p() {
   return a;
 }
 
+// mvae128p with the noise-aware precision fusion (Fusion::precision_noise): the joint encoder's last
+// layer gives mu_q, logvar_q and logscale_q.
+constexpr Architecture mvae128pn() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = mvae128p();
+  a.name = "mvae128pn";
+  a.fusion = Fusion::precision_noise;
+  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1})
+                          .fc({128, 1, 1}, R)
+                          .fc({256, 1, 1}, R)
+                          .fc({3, 16, 16}, I)  // mu_q, logvar_q, logscale_q
+                          .net;
+  return a;
+}
+
 // The paper's architecture (its Table and its code, see shared/reference/maif-code-facts.md), with
 // two deliberate differences: the joint decoder's last layer is linear because joints are normalised
 // (the paper's ReLU output needed shifted joints), and the two parallel 2x2 output heads of the
@@ -321,24 +344,38 @@ constexpr Architecture fixture32p() {
   return a;
 }
 
-inline constexpr std::array<std::string_view, 5> architecture_names{"mvae128", "mvae128p", "paper", "fixture32",
-                                                                    "fixture32p"};
+// fixture32p with the noise-aware precision fusion (tests/maif: the start-up encoder's third output block).
+constexpr Architecture fixture32pn() {
+  constexpr Activation R = Activation::relu, I = Activation::identity;
+  Architecture a = fixture32p();
+  a.name = "fixture32pn";
+  a.fusion = Fusion::precision_noise;
+  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1}).fc({32, 1, 1}, R).fc({3, 8, 8}, I).net;
+  return a;
+}
+
+inline constexpr std::array<std::string_view, 7> architecture_names{"mvae128",   "mvae128p",   "mvae128pn",  "paper",
+                                                                    "fixture32", "fixture32p", "fixture32pn"};
 
 // Looks an architecture up by its name; false if there is none of that name.
 constexpr bool find_architecture(std::string_view name, Architecture& out) {
   if (name == "mvae128") { out = mvae128(); return true; }
   if (name == "mvae128p") { out = mvae128p(); return true; }
+  if (name == "mvae128pn") { out = mvae128pn(); return true; }
   if (name == "paper") { out = paper(); return true; }
   if (name == "fixture32") { out = fixture32(); return true; }
   if (name == "fixture32p") { out = fixture32p(); return true; }
+  if (name == "fixture32pn") { out = fixture32pn(); return true; }
   return false;
 }
 
 static_assert(architecture_is_consistent(mvae128()));
 static_assert(architecture_is_consistent(mvae128p()));
+static_assert(architecture_is_consistent(mvae128pn()));
 static_assert(architecture_is_consistent(paper()));
 static_assert(architecture_is_consistent(fixture32()));
 static_assert(architecture_is_consistent(fixture32p()));
+static_assert(architecture_is_consistent(fixture32pn()));
 // The controller's speed budget: both decoders forward at or under ~10M multiply-adds.
 static_assert(mvae128().decoder_multiply_adds() <= 10'000'000);
 

@@ -76,6 +76,12 @@ struct TrainResult {
 // checkpoint, and DatasetError for a dataset that does not fit the architecture.
 TrainResult train(const Dataset& data, const TrainSettings& settings, const TrainCallbacks& callbacks = {});
 
+// The initial model of a fine-tuning run in architecture `arch`: `init` itself if it has that
+// architecture, or a precision-fusion model grown to the noise-aware fusion (its joint encoder's last
+// layer gets the logscale_q outputs with weights 0 and bias 0, so the sensor noise's variance starts at
+// sd^2; every other value kept). Anything else throws std::invalid_argument naming `what`.
+Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const std::string& what);
+
 // Mean losses over the given samples, deterministic z (no noise, no dropout).
 LossMeans evaluate_loss(const TrainedModel& m, const Dataset& data, const std::vector<std::size_t>& samples,
                         int threads);
