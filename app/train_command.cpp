@@ -176,6 +176,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_flag("--fusion-weight-from-joints", s.loss.fusion_weight_from_joints,
                 "precision fusion: only the joint reconstruction trains the fusion weight (the means still learn "
                 "from the image too), so that the fused z is the best joint estimate");
+  cmd->add_flag("--fusion-only", s.fusion_only,
+                "fusion calibration: only the encoders' log-variance outputs learn (with --init, on data the "
+                "model was not trained on), so the fusion weight fits how exact each expert is on new data");
   cmd->add_option("--init", s.init_path,
                   "fine-tune: start from these weights (.safetensors of the same architecture) and their "
                   "normalisation, with a fresh optimiser and learning-rate schedule")

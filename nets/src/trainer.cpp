@@ -40,6 +40,10 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
     fail("a fusion weight from the joints needs a precision-fusion architecture, " + std::string(s.architecture.name) +
          " sums");
   if (!s.init_path.empty() && s.init_sha256.empty()) fail("an initial model needs its SHA-256");
+  if (s.fusion_only && !s.architecture.precision_fused())
+    fail("fusion calibration needs a precision-fusion architecture, " + std::string(s.architecture.name) + " sums");
+  if (s.fusion_only && s.init_path.empty()) fail("fusion calibration needs a trained model to start from (--init)");
+  if (s.fusion_only && s.adam.weight_decay != 0) fail("fusion calibration needs weight decay 0 (it would move the frozen weights)");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
   if (s.checkpoint_every_batches < 0) fail("checkpoint interval must be >= 0 batches");
   if (s.checkpoint_every_batches > 0 && s.checkpoint_path.empty()) fail("checkpoint interval needs a checkpoint path");
@@ -213,6 +217,7 @@ nlohmann::json settings_to_json(const TrainSettings& s) {
   if (s.loss.joint_input_noise_rad_max > 0) j["joint_input_noise_rad_max"] = s.loss.joint_input_noise_rad_max;
   if (s.loss.fusion_weight_from_joints) j["fusion_weight_from_joints"] = true;
   if (!s.init_path.empty()) j["init_sha256"] = s.init_sha256;
+  if (s.fusion_only) j["fusion_only"] = true;
   return j;
 }
 
@@ -229,6 +234,27 @@ LossMeans evaluate_loss(const TrainedModel& m, const Dataset& data, const std::v
   }
   return loss_means(total, m.model.arch, 0.0);
 }
+
+namespace {
+
+// TrainSettings::fusion_only: zero every gradient but the encoders' last layers' log-variance outputs
+// (weights are [in, out]; the outputs past the first latent_size values are logvar and logscale).
+void keep_fusion_gradients(MvaeGradients<float>& g, const Architecture& arch) {
+  const Eigen::Index L = static_cast<Eigen::Index>(arch.latent_size());
+  for (std::size_t n = 0; n < g.size(); ++n)
+    for (std::size_t l = 0; l < g[n].size(); ++l) {
+      const bool encoder_head = (n == 0 || n == 1) && l + 1 == g[n].size();  // enc_v, enc_q (Mvae::networks)
+      if (!encoder_head) {
+        g[n][l].weight.setZero();
+        g[n][l].bias.setZero();
+        continue;
+      }
+      g[n][l].weight.leftCols(L).setZero();
+      g[n][l].bias.head(L).setZero();
+    }
+}
+
+}  // namespace
 
 Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const std::string& what) {
   if (init.arch.name == arch.name) return init;
@@ -347,6 +373,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
                                        weights, order.data() + begin, count, loss, loss_seed, &thread_grads);
       zero(grads);
       for (const auto& g : thread_grads) add_gradients(grads, g);  // fixed order: thread 0, 1, ...
+      if (s.fusion_only) keep_fusion_gradients(grads, arch);
       adam_step(state.trained.model, grads, state.adam, s.adam, lr);
       epoch_sums += sums;
       running_total += loss_means(sums, arch, s.loss.kl_weight).total;

@@ -223,6 +223,50 @@ TEST_CASE("fine-tuning grows a precision-fusion model to the noise-aware fusion,
                        std::invalid_argument);
 }
 
+TEST_CASE("fusion calibration moves only the encoders' log-variance outputs") {
+  TrainSettings s = tiny_settings();
+  s.architecture = test::tiny_precision_noise_architecture();
+  s.epochs = 1;
+  s.loss.joint_input_noise_rad = 0.05;
+  s.loss.joint_input_noise_rad_max = 0.5;
+  s.loss.joint_input_noise_fraction = 0.5;
+  const TrainedModel base = train(toy_data(), s).trained;
+  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "fusion_only";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "base.safetensors").string();
+  save_model(path, base);
+  TrainSettings calibrate = s;
+  calibrate.init_path = path;
+  calibrate.init_sha256 = "feed";
+  calibrate.fusion_only = true;
+  calibrate.loss.fusion_weight_from_joints = true;
+  calibrate.adam.weight_decay = 0;  // (the default 1e-5 would move the frozen weights: refused below)
+  const TrainedModel tuned = train(toy_data(), calibrate).trained;
+  const Eigen::Index L = 16;
+  for (std::size_t n = 0; n < 4; ++n)
+    for (std::size_t l = 0; l < base.model.networks()[n]->layers.size(); ++l) {
+      CAPTURE(n);
+      CAPTURE(l);
+      const auto& a = base.model.networks()[n]->layers[l];
+      const auto& b = tuned.model.networks()[n]->layers[l];
+      if (!a.weight.size()) continue;
+      const bool head = n < 2 && l + 1 == base.model.networks()[n]->layers.size();
+      if (!head) {
+        CHECK(a.weight == b.weight);
+        CHECK(a.bias == b.bias);
+        continue;
+      }
+      CHECK(a.weight.leftCols(L) == b.weight.leftCols(L));  // the means
+      CHECK(a.bias.head(L) == b.bias.head(L));
+      CHECK(a.weight.rightCols(a.weight.cols() - L) != b.weight.rightCols(b.weight.cols() - L));
+    }
+  calibrate.adam.weight_decay = 1e-4;
+  CHECK_THROWS_WITH_AS(train(toy_data(), calibrate),
+                       "train: fusion calibration needs weight decay 0 (it would move the frozen weights)",
+                       std::invalid_argument);
+}
+
 TEST_CASE("bad settings and mismatched data are rejected") {
   TrainSettings s = tiny_settings();
   s.epochs = 0;

@@ -40,6 +40,11 @@ struct TrainSettings {
   // initialisation (same architecture; a fresh Adam state and learning-rate schedule). init_sha256
   // names the file in the settings a checkpoint is checked by. Empty init_path: train from scratch.
   std::string init_path, init_sha256;
+  // Fusion calibration (precision fusion): every parameter frozen but the two experts' log-variance
+  // outputs (the last layers' logvar_v, logvar_q and logscale_q columns and biases), so that a run on
+  // data the encoders never saw fits the fusion weight to how exact each expert is there, not on the
+  // samples the visual encoder has learnt (it is more exact on those: mvae128p, README).
+  bool fusion_only = false;
 };
 
 struct TrainSplit {
