@@ -40,6 +40,7 @@ maif_random_model(TARGET maif_model_paper_random NAME paper_random ARCHITECTURE 
 # A small one with the precision fusion: the kernel's start-up encoder against the trainer's (tests/maif).
 maif_random_model(TARGET maif_model_fixture32p_random NAME fixture32p_random ARCHITECTURE fixture32p SEED 20213)
 maif_random_model(TARGET maif_model_fixture32pn_random NAME fixture32pn_random ARCHITECTURE fixture32pn SEED 20214)
+maif_random_model(TARGET maif_model_fixture32ps_random NAME fixture32ps_random ARCHITECTURE fixture32ps SEED 20215)
 
 # The shipped trained model, once data/weights/mvae128.safetensors exists (issue 5). Not in the
 # sanitizer/fuzzer tree: none of its suites needs it, and its 10 MB generated source compiled with

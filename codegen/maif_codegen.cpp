@@ -276,7 +276,13 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
     << "  // Multiply-adds of one forward pass of both decoders (the input-VJP costs about as much again)\n"
     << "  // and of both encoders (start-up only).\n"
     << "  static constexpr std::uint64_t decoder_multiply_adds = " << a.decoder_multiply_adds() << "ULL;\n"
-    << "  static constexpr std::uint64_t encoder_multiply_adds = " << a.encoder_multiply_adds() << "ULL;\n\n"
+    << "  static constexpr std::uint64_t encoder_multiply_adds = " << a.encoder_multiply_adds() << "ULL;\n\n";
+  if (a.fusion == maif::nets::Fusion::precision_sensor)  // written only for it: other headers keep their bytes
+    h << "  // Sensor-only precision fusion: the joint encoder's second output block is logscale_q and the\n"
+      << "  // joint expert's variance is sd^2 exp(logscale_q) + exp(joint_logvar_floor) (maif/kernel/encoder.hpp).\n"
+      << "  static constexpr float joint_logvar_floor = " << hex_float(static_cast<float>(maif::nets::sensor_fusion_logvar_floor))
+      << ";\n\n";
+  h
     << "  // Joints: dec_q predicts normalised joints q_n = (q - q_mean) / q_std, so q = q_mean + q_std q_n [rad];\n"
     << "  // enc_q reads q_n.\n"
     << "  static constexpr float q_mean[" << s.q_mean.size() << "] = "

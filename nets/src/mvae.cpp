@@ -96,18 +96,24 @@ Fused<T> fuse(T mu_q, T lq, T mu_v, T lv) {
   return {w, w * mu_q + (T(1) - w) * mu_v, (lq < lv ? lq : lv) - log1p(exp(-abs(d)))};
 }
 
-// The joint expert's log-variance (architecture.hpp): logvar_q itself, or with the noise-aware fusion
-// log(exp(logvar_q) + sd^2 exp(logscale_q)); share = d result / d logvar_q (1 - share: d / d logscale_q).
+// The joint expert's log-variance (architecture.hpp), from its encoder's outputs lq (logvar_q) and ls
+// (logscale_q): lq itself (precision); log(exp(lq) + sd^2 exp(ls)) (precision_noise); log(sd^2 exp(ls)
+// + exp(floor)) (precision_sensor, whose second output block is ls and passed as lq here).
+// share = d result / d (the own-variance input), 1 - share = d result / d ls.
 template <class T>
 struct JointLogvar {
   T logvar, share;
 };
 template <class T>
-JointLogvar<T> joint_logvar(bool noise_aware, T lq, T ls, double sd) {
+JointLogvar<T> joint_logvar(Fusion fusion, T lq, T ls, double sd) {
   using std::exp;
-  using std::log;
   using std::log1p;
-  if (!noise_aware || sd == 0) return {lq, T(1)};
+  if (fusion == Fusion::precision) return {lq, T(1)};
+  if (fusion == Fusion::precision_sensor) {
+    ls = lq;  // the second block is the noise's log-scale
+    lq = T(sensor_fusion_logvar_floor);
+  }
+  if (sd == 0) return {lq, T(1)};
   const T ln = ls + T(2 * std::log(sd));  // log of the noise's share of the variance
   const T hi = lq > ln ? lq : ln, lo = lq > ln ? ln : lq;
   const T logvar = hi + log1p(exp(lo - hi));
@@ -138,7 +144,8 @@ Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>
   Matrix<T> z(L, eq.cols());
   for (Eigen::Index j = 0; j < z.cols(); ++j)
     for (Eigen::Index k = 0; k < L; ++k) {
-      const T lq = joint_logvar(noise_aware, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0), joint_noise_sd).logvar;
+      const T lq =
+          joint_logvar(m.arch.fusion, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0), joint_noise_sd).logvar;
       z(k, j) = fuse(eq(k, j), lq, ev(k, j), ev(L + k, j)).mu;
     }
   return z;
@@ -197,7 +204,7 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
     lq_share.resize(L, n);
     for (Eigen::Index j = 0; j < n; ++j)
       for (Eigen::Index k = 0; k < L; ++k) {
-        const JointLogvar<T> jl = joint_logvar(noise_aware, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0),
+        const JointLogvar<T> jl = joint_logvar(m.arch.fusion, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0),
                                                noise_sd[static_cast<std::size_t>(j)]);
         lq_used(k, j) = jl.logvar;
         lq_share(k, j) = jl.share;
@@ -285,8 +292,12 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
       const T d_lq_from_mu = use_q && use_v ? -(eq(k, j) - ev(k, j)) * w * (T(1) - w) * dm_w : T(0);
       const T d_lq = d_lq_from_mu + w * dl;  // d / d (the joint expert's log-variance)
       d_eq(k, j) = w * dm;
-      d_eq(L + k, j) = lq_share(k, j) * d_lq;
-      if (noise_aware) d_eq(2 * L + k, j) = (T(1) - lq_share(k, j)) * d_lq;
+      if (m.arch.fusion == Fusion::precision_sensor) {
+        d_eq(L + k, j) = (T(1) - lq_share(k, j)) * d_lq;  // the second block is logscale_q
+      } else {
+        d_eq(L + k, j) = lq_share(k, j) * d_lq;
+        if (noise_aware) d_eq(2 * L + k, j) = (T(1) - lq_share(k, j)) * d_lq;
+      }
       d_ev(k, j) = (T(1) - w) * dm;
       d_ev(L + k, j) = -d_lq_from_mu + (T(1) - w) * dl;
     }

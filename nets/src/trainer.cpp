@@ -262,7 +262,9 @@ Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const 
     throw std::invalid_argument("train: cannot fine-tune " + std::string(arch.name) + " from " + what +
                                 ", a model of architecture " + std::string(init.arch.name));
   };
-  if (!(init.arch.fusion == Fusion::precision && arch.fusion == Fusion::precision_noise)) fail();
+  // precision -> precision_sensor: the same shapes, the second output block read as logscale_q.
+  const bool to_sensor = init.arch.fusion == Fusion::precision && arch.fusion == Fusion::precision_sensor;
+  if (!(init.arch.fusion == Fusion::precision && arch.fusion == Fusion::precision_noise) && !to_sensor) fail();
   Mvae<float> grown = make_mvae<float>(arch, 0);
   const auto from = init.networks();
   const auto to = grown.networks();
@@ -271,7 +273,7 @@ Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const 
     for (std::size_t l = 0; l < from[n]->layers.size(); ++l) {
       const LayerParameters<float>& a = from[n]->layers[l];
       LayerParameters<float>& b = to[n]->layers[l];
-      const bool widened = to[n] == &grown.enc_q && l + 1 == to[n]->layers.size();
+      const bool widened = !to_sensor && to[n] == &grown.enc_q && l + 1 == to[n]->layers.size();
       if (!widened) {
         if (a.weight.rows() != b.weight.rows() || a.weight.cols() != b.weight.cols() || a.bias.size() != b.bias.size())
           fail();

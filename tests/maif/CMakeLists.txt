@@ -20,7 +20,7 @@ target_link_libraries(maif_no_exceptions_maif PRIVATE maif_warnings maif_model_m
 # small fixtures of maif_layer_tests (every layer kind, both paths, the MAIF step).
 maif_add_doctest(NAME maif_model_tests FILE_BY_FILE
   SOURCES test_decoder_vs_trainer.cpp test_maif_step.cpp test_no_exceptions_maif.cpp
-  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_model_fixture32p_random maif_model_fixture32pn_random maif_no_exceptions_maif)
+  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_model_fixture32p_random maif_model_fixture32pn_random maif_model_fixture32ps_random maif_no_exceptions_maif)
 
 maif_add_doctest(NAME maif_codegen_tests SOURCES test_codegen.cpp LIBS maif_nets nlohmann_json::nlohmann_json)
 target_compile_definitions(maif_codegen_tests PRIVATE MAIF_CODEGEN_EXE="$<TARGET_FILE:maif-codegen>")

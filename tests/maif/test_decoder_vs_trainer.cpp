@@ -18,6 +18,7 @@
 #include "maif/nets/network.hpp"
 #include "maif/model/fixture32p_random.hpp"
 #include "maif/model/fixture32pn_random.hpp"
+#include "maif/model/fixture32ps_random.hpp"
 #include "model_fixtures.hpp"
 
 namespace {
@@ -239,6 +240,19 @@ TEST_CASE("generated model fixture32pn_random: the noise-aware fusion's start-up
   const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
   REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision_noise);
   check_weights_bit_exact<M::proprio_encoder>(trained.model.enc_q);
+  for (const float sd : {0.0f, 0.05f, 0.7f}) {
+    CAPTURE(sd);
+    check_encoders_against_trainer<M>(trained, sd);
+  }
+}
+
+TEST_CASE("generated model fixture32ps_random: the sensor-only fusion's start-up z equals the trainer's") {
+  using M = maif::model::fixture32ps_random;
+  static_assert(maif::kernel::uses_sensor_only_fusion<M>);
+  static_assert(!maif::kernel::uses_sensor_only_fusion<maif::model::fixture32p_random>);
+  static_assert(M::joint_logvar_floor == static_cast<float>(maif::nets::sensor_fusion_logvar_floor));
+  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
+  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision_sensor);
   for (const float sd : {0.0f, 0.05f, 0.7f}) {
     CAPTURE(sd);
     check_encoders_against_trainer<M>(trained, sd);

@@ -32,9 +32,9 @@ Vector<double> weights_of(const Normalisation& n) {
 
 }  // namespace
 
-TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and both precision fusions") {
+TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and the precision fusions") {
  for (const Architecture& arch : {test::tiny_architecture(), test::tiny_precision_architecture(),
-                                  test::tiny_precision_noise_architecture()}) {
+                                  test::tiny_precision_noise_architecture(), test::tiny_precision_sensor_architecture()}) {
   CAPTURE(arch.name);
   Mvae<double> m = make_mvae<double>(arch, 3);
   for (auto* net : m.networks())
@@ -201,6 +201,24 @@ TEST_CASE("noise-aware precision fusion: the joint variance is the network's plu
     const Matrix<double> expected = sd == 0 ? z_q : sd == 1 ? Matrix<double>(0.5 * (z_q + z_v)) : z_v;
     CHECK((z - expected).cwiseAbs().maxCoeff() < 1e-6);
   }
+}
+
+TEST_CASE("sensor-only precision fusion: a clean reading takes all the weight, a noisy one shares it") {
+  const Architecture arch = test::tiny_precision_sensor_architecture();
+  Mvae<double> m = make_mvae<double>(arch, 5);
+  Normalisation norm;
+  const MvaeBatch<double> batch = toy_batch(4, norm);
+  const Matrix<double>* none = nullptr;
+  const Matrix<double> z_v = encode(m, &batch.image_input, none);
+  // sd 0: z from both is z from the joints (the image's weight is 1 / (1 + exp(lv + 30)) ~ 1e-13).
+  CHECK((encode(m, &batch.image_input, &batch.joints, 0.0) - encode(m, none, &batch.joints, 0.0)).cwiseAbs().maxCoeff() < 1e-9);
+  auto& q_last = m.enc_q.layers.back();  // weight [in, out]: mu_q, logscale_q
+  q_last.weight.rightCols(16).setZero();
+  q_last.bias.tail(16).setConstant(0.0);  // the noise's variance: sd^2
+  m.enc_v.layers.back().weight.rightCols(16).setZero();
+  m.enc_v.layers.back().bias.tail(16).setConstant(0.0);  // the image's: 1
+  const Matrix<double> z_q1 = encode(m, none, &batch.joints, 1.0);
+  CHECK((encode(m, &batch.image_input, &batch.joints, 1.0) - 0.5 * (z_q1 + z_v)).cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("image loss is the paper's MSE(x + P x, I + P I)") {

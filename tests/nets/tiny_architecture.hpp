@@ -39,6 +39,14 @@ constexpr Architecture tiny_precision_noise_architecture() {
   return a;
 }
 static_assert(architecture_is_consistent(tiny_precision_noise_architecture()));
+
+// The sensor-only precision fusion: the same shapes as tiny32p, the second block logscale_q.
+constexpr Architecture tiny_precision_sensor_architecture() {
+  Architecture a = tiny_precision_architecture();
+  a.name = "tiny32ps";
+  a.fusion = Fusion::precision_sensor;
+  return a;
+}
 static_assert(!architecture_is_consistent([] {  // a precision model's joint encoder needs the 8th input
   Architecture a = tiny_precision_architecture();
   a.proprio_encoder = tiny_architecture().proprio_encoder;

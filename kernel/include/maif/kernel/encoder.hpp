@@ -16,6 +16,9 @@
 // and without an image z0 = mu_q. With the noise-aware precision fusion (3 x latent_size joint encoder
 // outputs [mu_q; logvar_q; logscale_q]) the joint expert's log-variance is instead
 //   log(exp(logvar_q) + sd^2 exp(logscale_q))     (logvar_q itself at sd = 0).
+// With the sensor-only fusion (the model declares joint_logvar_floor; 2 x latent_size outputs
+// [mu_q; logscale_q]) it is log(sd^2 exp(logscale_q) + exp(joint_logvar_floor)): at sd = 0 the
+// floor, so that a clean reading takes all the weight.
 //
 // Plain reference loops (one output value at a time): this runs once before the loop starts, never in
 // the real-time step. Scalar-generic, no heap, no exceptions; the workspace is caller-owned and large
@@ -111,6 +114,10 @@ template <MaifStartupModel Model>
 inline constexpr bool uses_precision_fusion =
     std::tuple_element_t<0, typename Model::proprio_encoder>::desc.in.size() == Model::joint_count + 1;
 
+// True for a precision-fusion model whose joint variance is the sensor's alone (the top of this file).
+template <MaifStartupModel Model>
+inline constexpr bool uses_sensor_only_fusion = requires { Model::joint_logvar_floor; };
+
 template <class T, MaifStartupModel Model>
 struct EncoderWorkspace {
   static constexpr std::size_t size = [] {
@@ -145,15 +152,26 @@ void encode_latent(const T* q, const T* image, EncoderWorkspace<T, Model>& ws, T
   for (std::size_t i = 0; i < L; ++i) z0[i] = zq[i];  // mu_q
   if (!image) return;
   // The visual encoder reuses both buffers: logvar_q waits in its own array.
-  if constexpr (precision)
-    for (std::size_t i = 0; i < L; ++i) ws.logvar_q[i] = zq[L + i];
-  if constexpr (noise_aware) {
+  constexpr bool sensor_only = uses_sensor_only_fusion<Model>;
+  static_assert(!sensor_only || (precision && !noise_aware), "sensor-only fusion: [mu_q; logscale_q]");
+  // The own-variance term (a) and the noise's log-scale (at b_offset), then log(exp(a) + sd^2 exp(b)).
+  constexpr std::size_t b_offset = sensor_only ? L : 2 * L;
+  if constexpr (precision) {
+    for (std::size_t i = 0; i < L; ++i) {
+      if constexpr (sensor_only) {
+        ws.logvar_q[i] = T(Model::joint_logvar_floor);
+      } else {
+        ws.logvar_q[i] = zq[L + i];
+      }
+    }
+  }
+  if constexpr (noise_aware || sensor_only) {
     if (joint_noise_sd > T(0)) {
       using std::exp;
       using std::log;
       const T log_sd2 = T(2) * log(joint_noise_sd);
       for (std::size_t i = 0; i < L; ++i) {  // log(exp(a) + exp(b)) without overflow
-        const T a = ws.logvar_q[i], b = zq[2 * L + i] + log_sd2;
+        const T a = ws.logvar_q[i], b = zq[b_offset + i] + log_sd2;
         const T hi = a > b ? a : b, lo = a > b ? b : a;
         ws.logvar_q[i] = hi + log(T(1) + exp(lo - hi));
       }

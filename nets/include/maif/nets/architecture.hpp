@@ -78,7 +78,14 @@ inline constexpr int joint_count = 7;
 //   var_q = exp(logvar_q) + sd^2 exp(logscale_q)      sd = the joint sensors' noise std (its 8th input)
 // so that a clean reading (sd 0) keeps its own variance however smooth the network is in sd (with one
 // log-variance output, a ReLU network gave the same variance at sd 0 and 0.01: mvae128p, README).
-enum class Fusion : std::uint8_t { sum, precision, precision_noise };
+// precision_sensor keeps only the sensor's share: the joint encoder gives [mu_q; logscale_q] and
+//   var_q = sd^2 exp(logscale_q) + exp(-30)
+// so that a clean reading gets all the weight (w = 1 to rounding: z from both is z from the joints)
+// and the image counts only in proportion to the noise the joints are said to have.
+enum class Fusion : std::uint8_t { sum, precision, precision_noise, precision_sensor };
+
+// The joint expert's log-variance floor of the sensor-only fusion (above): its variance at sd 0.
+inline constexpr double sensor_fusion_logvar_floor = -30.0;
 
 struct Architecture {
   std::string_view name;
@@ -92,7 +99,7 @@ struct Architecture {
   constexpr bool precision_fused() const { return fusion != Fusion::sum; }
   constexpr std::size_t proprio_input_size() const { return joint_count + (precision_fused() ? 1 : 0); }
   constexpr std::size_t proprio_output_size() const {
-    return (fusion == Fusion::precision_noise ? 3 : fusion == Fusion::precision ? 2 : 1) * latent_size();
+    return (fusion == Fusion::precision_noise ? 3 : precision_fused() ? 2 : 1) * latent_size();
   }
   constexpr std::size_t image_size() const {
     return static_cast<std::size_t>(image_height) * image_width;
@@ -344,6 +351,23 @@ constexpr Architecture fixture32p() {
   return a;
 }
 
+// mvae128p with the sensor-only precision fusion (Fusion::precision_sensor): the same shapes, the
+// joint encoder's second output block is logscale_q.
+constexpr Architecture mvae128ps() {
+  Architecture a = mvae128p();
+  a.name = "mvae128ps";
+  a.fusion = Fusion::precision_sensor;
+  return a;
+}
+
+// fixture32p with the sensor-only precision fusion (tests/maif).
+constexpr Architecture fixture32ps() {
+  Architecture a = fixture32p();
+  a.name = "fixture32ps";
+  a.fusion = Fusion::precision_sensor;
+  return a;
+}
+
 // fixture32p with the noise-aware precision fusion (tests/maif: the start-up encoder's third output block).
 constexpr Architecture fixture32pn() {
   constexpr Activation R = Activation::relu, I = Activation::identity;
@@ -354,18 +378,20 @@ constexpr Architecture fixture32pn() {
   return a;
 }
 
-inline constexpr std::array<std::string_view, 7> architecture_names{"mvae128",   "mvae128p",   "mvae128pn",  "paper",
-                                                                    "fixture32", "fixture32p", "fixture32pn"};
+inline constexpr std::array<std::string_view, 9> architecture_names{
+    "mvae128", "mvae128p", "mvae128pn", "mvae128ps", "paper", "fixture32", "fixture32p", "fixture32pn", "fixture32ps"};
 
 // Looks an architecture up by its name; false if there is none of that name.
 constexpr bool find_architecture(std::string_view name, Architecture& out) {
   if (name == "mvae128") { out = mvae128(); return true; }
   if (name == "mvae128p") { out = mvae128p(); return true; }
   if (name == "mvae128pn") { out = mvae128pn(); return true; }
+  if (name == "mvae128ps") { out = mvae128ps(); return true; }
   if (name == "paper") { out = paper(); return true; }
   if (name == "fixture32") { out = fixture32(); return true; }
   if (name == "fixture32p") { out = fixture32p(); return true; }
   if (name == "fixture32pn") { out = fixture32pn(); return true; }
+  if (name == "fixture32ps") { out = fixture32ps(); return true; }
   return false;
 }
 
@@ -376,6 +402,8 @@ static_assert(architecture_is_consistent(paper()));
 static_assert(architecture_is_consistent(fixture32()));
 static_assert(architecture_is_consistent(fixture32p()));
 static_assert(architecture_is_consistent(fixture32pn()));
+static_assert(architecture_is_consistent(fixture32ps()));
+static_assert(architecture_is_consistent(mvae128ps()));
 // The controller's speed budget: both decoders forward at or under ~10M multiply-adds.
 static_assert(mvae128().decoder_multiply_adds() <= 10'000'000);
 

@@ -84,7 +84,8 @@ TrainResult train(const Dataset& data, const TrainSettings& settings, const Trai
 // The initial model of a fine-tuning run in architecture `arch`: `init` itself if it has that
 // architecture, or a precision-fusion model grown to the noise-aware fusion (its joint encoder's last
 // layer gets the logscale_q outputs with weights 0 and bias 0, so the sensor noise's variance starts at
-// sd^2; every other value kept). Anything else throws std::invalid_argument naming `what`.
+// sd^2; every other value kept), or one read as the sensor-only fusion (the same shapes; the second
+// output block becomes logscale_q). Anything else throws std::invalid_argument naming `what`.
 Mvae<float> fine_tuning_start(Mvae<float> init, const Architecture& arch, const std::string& what);
 
 // Mean losses over the given samples, deterministic z (no noise, no dropout).
