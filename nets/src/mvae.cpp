@@ -191,7 +191,9 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
   }
   forward(m.enc_q, proprio_input(m.arch, *joint_input, noise_sd, ws.proprio_input), tq);
   const Matrix<T>& ev = tv.output();  // [mu_v; logvar_v]
-  const Matrix<T>& eq = tq.output();  // mu_q (sum fusion) or [mu_q; logvar_q] (precision fusion)
+  // mu_q (sum fusion), [mu_q; logvar_q] (precision), [mu_q; logvar_q; logscale_q] (precision_noise),
+  // [mu_q; logscale_q] (precision_sensor)
+  const Matrix<T>& eq = tq.output();
   const bool precision = m.arch.precision_fused();
   const bool noise_aware = m.arch.fusion == Fusion::precision_noise;
   Matrix<T>& weight_q = ws.weight_q;  // precision fusion: each fused value's weight w on mu_q
