@@ -43,6 +43,9 @@ void check_settings(const TrainSettings& s, std::size_t samples) {
   if (s.fusion_only && !s.architecture.precision_fused())
     fail("fusion calibration needs a precision-fusion architecture, " + std::string(s.architecture.name) + " sums");
   if (s.fusion_only && s.init_path.empty()) fail("fusion calibration needs a trained model to start from (--init)");
+  const auto fc_head = [](const NetworkDesc& n) { return n[n.count - 1].kind == LayerKind::fully_connected; };
+  if (s.fusion_only && !(fc_head(s.architecture.visual_encoder) && fc_head(s.architecture.proprio_encoder)))
+    fail("fusion calibration needs fully connected encoder heads (their output columns are the log-variances)");
   if (s.fusion_only && s.adam.weight_decay != 0) fail("fusion calibration needs weight decay 0 (it would move the frozen weights)");
   if (s.resume && s.checkpoint_path.empty()) fail("resume needs a checkpoint path");
   if (s.checkpoint_every_batches < 0) fail("checkpoint interval must be >= 0 batches");
