@@ -96,28 +96,27 @@ Fused<T> fuse(T mu_q, T lq, T mu_v, T lv) {
   return {w, w * mu_q + (T(1) - w) * mu_v, (lq < lv ? lq : lv) - log1p(exp(-abs(d)))};
 }
 
-// The joint expert's log-variance (architecture.hpp), from its encoder's outputs lq (logvar_q) and ls
-// (logscale_q): lq itself (precision); log(exp(lq) + sd^2 exp(ls)) (precision_noise); log(sd^2 exp(ls)
-// + exp(floor)) (precision_sensor, whose second output block is ls and passed as lq here).
-// share = d result / d (the own-variance input), 1 - share = d result / d ls.
+// The joint expert's log-variance (architecture.hpp) for latent value k of sample j, from the joint
+// encoder's output eq and the sample's sensor noise std sd: logvar_q itself (precision);
+// log(exp(own) + sd^2 exp(logscale_q)) with own = logvar_q (precision_noise, blocks [mu; logvar;
+// logscale]) or the floor (precision_sensor, blocks [mu; logscale]). share = d result / d own
+// (1 - share = d result / d logscale_q).
 template <class T>
 struct JointLogvar {
   T logvar, share;
 };
 template <class T>
-JointLogvar<T> joint_logvar(Fusion fusion, T lq, T ls, double sd) {
+JointLogvar<T> joint_logvar(Fusion fusion, const Matrix<T>& eq, Eigen::Index L, Eigen::Index k, Eigen::Index j,
+                            double sd) {
   using std::exp;
   using std::log1p;
-  if (fusion == Fusion::precision) return {lq, T(1)};
-  if (fusion == Fusion::precision_sensor) {
-    ls = lq;  // the second block is the noise's log-scale
-    lq = T(sensor_fusion_logvar_floor);
-  }
-  if (sd == 0) return {lq, T(1)};
-  const T ln = ls + T(2 * std::log(sd));  // log of the noise's share of the variance
-  const T hi = lq > ln ? lq : ln, lo = lq > ln ? ln : lq;
+  const bool sensor = fusion == Fusion::precision_sensor;
+  const T own = sensor ? T(sensor_fusion_logvar_floor) : eq(L + k, j);
+  if (fusion == Fusion::precision || sd == 0) return {own, T(1)};
+  const T noise = eq((sensor ? L : 2 * L) + k, j) + T(2 * std::log(sd));  // log of the noise's share
+  const T hi = own > noise ? own : noise, lo = own > noise ? noise : own;
   const T logvar = hi + log1p(exp(lo - hi));
-  return {logvar, exp(lq - logvar)};
+  return {logvar, exp(own - logvar)};
 }
 
 }  // namespace
@@ -140,12 +139,10 @@ Matrix<T> encode(const Mvae<T>& m, const Matrix<T>* image_input, const Matrix<T>
   const Matrix<T>& eq = tape_q.output();
   const Matrix<T>& ev = tape_v.output();
   if (m.arch.fusion == Fusion::sum) return eq.topRows(L) + ev.topRows(L);
-  const bool noise_aware = m.arch.fusion == Fusion::precision_noise;
   Matrix<T> z(L, eq.cols());
   for (Eigen::Index j = 0; j < z.cols(); ++j)
     for (Eigen::Index k = 0; k < L; ++k) {
-      const T lq =
-          joint_logvar(m.arch.fusion, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0), joint_noise_sd).logvar;
+      const T lq = joint_logvar(m.arch.fusion, eq, L, k, j, joint_noise_sd).logvar;
       z(k, j) = fuse(eq(k, j), lq, ev(k, j), ev(L + k, j)).mu;
     }
   return z;
@@ -206,8 +203,7 @@ LossSums mvae_loss(const Mvae<T>& m, const Vector<T>& pixel_weight, const MvaeBa
     lq_share.resize(L, n);
     for (Eigen::Index j = 0; j < n; ++j)
       for (Eigen::Index k = 0; k < L; ++k) {
-        const JointLogvar<T> jl = joint_logvar(m.arch.fusion, eq(L + k, j), noise_aware ? eq(2 * L + k, j) : T(0),
-                                               noise_sd[static_cast<std::size_t>(j)]);
+        const JointLogvar<T> jl = joint_logvar(m.arch.fusion, eq, L, k, j, noise_sd[static_cast<std::size_t>(j)]);
         lq_used(k, j) = jl.logvar;
         lq_share(k, j) = jl.share;
       }

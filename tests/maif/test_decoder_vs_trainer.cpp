@@ -203,6 +203,20 @@ void check_model() {
   }
 }
 
+// A precision-fusion model's start-up z equals the trainer's at three sensor noise stds, after its
+// file is checked to have the expected fusion and its joint encoder's weights to be the file's.
+template <class Model>
+void check_precision_startup(maif::nets::Fusion fusion) {
+  static_assert(maif::kernel::uses_precision_fusion<Model>);
+  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<Model>());
+  REQUIRE(trained.model.arch.fusion == fusion);
+  check_weights_bit_exact<typename Model::proprio_encoder>(trained.model.enc_q);
+  for (const float sd : {0.0f, 0.05f, 0.7f}) {
+    CAPTURE(sd);
+    check_encoders_against_trainer<Model>(trained, sd);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("generated model mvae128_random: decoders equal the trainer's on the same file") {
@@ -217,15 +231,8 @@ TEST_CASE("generated model paper_random: decoders equal the trainer's on the sam
 
 TEST_CASE("generated model fixture32p_random: the precision fusion's start-up z equals the trainer's") {
   using M = maif::model::fixture32p_random;
-  static_assert(maif::kernel::uses_precision_fusion<M>);
   static_assert(!maif::kernel::uses_precision_fusion<maif::model::mvae128_random>);
-  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
-  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision);
-  check_weights_bit_exact<M::proprio_encoder>(trained.model.enc_q);
-  for (const float sd : {0.0f, 0.05f, 0.7f}) {
-    CAPTURE(sd);
-    check_encoders_against_trainer<M>(trained, sd);
-  }
+  check_precision_startup<M>(maif::nets::Fusion::precision);
   // The noise std reaches the joint encoder: another std, another z0.
   auto ws = std::make_unique<maif::kernel::EncoderWorkspace<float, M>>();
   std::vector<float> q(7, 0.3f), clean(M::latent_size), noisy(M::latent_size);
@@ -235,15 +242,7 @@ TEST_CASE("generated model fixture32p_random: the precision fusion's start-up z 
 }
 
 TEST_CASE("generated model fixture32pn_random: the noise-aware fusion's start-up z equals the trainer's") {
-  using M = maif::model::fixture32pn_random;
-  static_assert(maif::kernel::uses_precision_fusion<M>);
-  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
-  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision_noise);
-  check_weights_bit_exact<M::proprio_encoder>(trained.model.enc_q);
-  for (const float sd : {0.0f, 0.05f, 0.7f}) {
-    CAPTURE(sd);
-    check_encoders_against_trainer<M>(trained, sd);
-  }
+  check_precision_startup<maif::model::fixture32pn_random>(maif::nets::Fusion::precision_noise);
 }
 
 TEST_CASE("generated model fixture32ps_random: the sensor-only fusion's start-up z equals the trainer's") {
@@ -251,12 +250,7 @@ TEST_CASE("generated model fixture32ps_random: the sensor-only fusion's start-up
   static_assert(maif::kernel::uses_sensor_only_fusion<M>);
   static_assert(!maif::kernel::uses_sensor_only_fusion<maif::model::fixture32p_random>);
   static_assert(M::joint_logvar_floor == static_cast<float>(maif::nets::sensor_fusion_logvar_floor));
-  const maif::nets::TrainedModel trained = maif::nets::load_model(maif::test::weights_path<M>());
-  REQUIRE(trained.model.arch.fusion == maif::nets::Fusion::precision_sensor);
-  for (const float sd : {0.0f, 0.05f, 0.7f}) {
-    CAPTURE(sd);
-    check_encoders_against_trainer<M>(trained, sd);
-  }
+  check_precision_startup<M>(maif::nets::Fusion::precision_sensor);
 }
 
 TEST_CASE("the generated header states its architecture's cost and shapes") {

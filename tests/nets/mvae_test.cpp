@@ -30,6 +30,18 @@ Vector<double> weights_of(const Normalisation& n) {
   return w;
 }
 
+// Central difference of f() in v (step 1e-6), v restored afterwards.
+template <class F>
+double central_difference(double& v, F f) {
+  const double saved = v, h = 1e-6;
+  v = saved + h;
+  const double up = f();
+  v = saved - h;
+  const double down = f();
+  v = saved;
+  return (up - down) / (2 * h);
+}
+
 }  // namespace
 
 TEST_CASE("MVAE loss gradient equals finite differences for all four networks, sum and the precision fusions") {
@@ -64,24 +76,11 @@ TEST_CASE("MVAE loss gradient equals finite differences for all four networks, s
         if (!p.weight.size()) continue;
         // A spread of entries per tensor (all of them would be slow).
         for (Eigen::Index k = 0; k < p.weight.size(); k += std::max<Eigen::Index>(1, p.weight.size() / 7)) {
-          double& v = p.weight.data()[k];
-          const double saved = v, h = 1e-6;
-          v = saved + h;
-          const double up = total();
-          v = saved - h;
-          const double down = total();
-          v = saved;
-          const double fd = (up - down) / (2 * h), an = g[n][l].weight.data()[k];
+          const double fd = central_difference(p.weight.data()[k], total), an = g[n][l].weight.data()[k];
           CHECK(std::abs(fd - an) <= 1e-6 * (1e-3 + std::abs(fd)) + 1e-9);
         }
-        double& b = p.bias.data()[0];
-        const double saved = b, h = 1e-6;
-        b = saved + h;
-        const double up = total();
-        b = saved - h;
-        const double down = total();
-        b = saved;
-        CHECK(std::abs((up - down) / (2 * h) - g[n][l].bias[0]) <= 1e-6 * (1e-3 + std::abs(g[n][l].bias[0])) + 1e-9);
+        const double fd = central_difference(p.bias.data()[0], total);
+        CHECK(std::abs(fd - g[n][l].bias[0]) <= 1e-6 * (1e-3 + std::abs(g[n][l].bias[0])) + 1e-9);
       }
     }
   }
@@ -111,14 +110,7 @@ TEST_CASE("fusion weight from the joints: log-variance rows get the joint term's
   MvaeGradients<double> g = zero_gradients(m);
   mvae_loss(m, w, batch, s, 11, B, &g);
   const auto derivative = [&](double& v, auto part) {
-    const auto at = [&] { return part(loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, 0.0)); };
-    const double saved = v, h = 1e-6;
-    v = saved + h;
-    const double up = at();
-    v = saved - h;
-    const double down = at();
-    v = saved;
-    return (up - down) / (2 * h);
+    return central_difference(v, [&] { return part(loss_means(mvae_loss(m, w, batch, s, 11, B, nullptr), arch, 0.0)); });
   };
   const auto joints = [](const LossMeans& l) { return l.joint; };
   const auto total = [](const LossMeans& l) { return l.total; };

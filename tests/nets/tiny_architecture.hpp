@@ -30,23 +30,11 @@ constexpr Architecture tiny_precision_architecture() {
 }
 static_assert(architecture_is_consistent(tiny_precision_architecture()));
 // The noise-aware precision fusion: mu_q, logvar_q and logscale_q.
-constexpr Architecture tiny_precision_noise_architecture() {
-  constexpr Activation R = Activation::relu, I = Activation::identity;
-  Architecture a = tiny_precision_architecture();
-  a.name = "tiny32pn";
-  a.fusion = Fusion::precision_noise;
-  a.proprio_encoder = NetworkBuilder("enc_q", {8, 1, 1}).fc({32, 1, 1}, R).fc({3, 4, 4}, I).net;
-  return a;
-}
+constexpr Architecture tiny_precision_noise_architecture() { return noise_aware(tiny_precision_architecture(), "tiny32pn"); }
 static_assert(architecture_is_consistent(tiny_precision_noise_architecture()));
 
 // The sensor-only precision fusion: the same shapes as tiny32p, the second block logscale_q.
-constexpr Architecture tiny_precision_sensor_architecture() {
-  Architecture a = tiny_precision_architecture();
-  a.name = "tiny32ps";
-  a.fusion = Fusion::precision_sensor;
-  return a;
-}
+constexpr Architecture tiny_precision_sensor_architecture() { return sensor_only(tiny_precision_architecture(), "tiny32ps"); }
 static_assert(!architecture_is_consistent([] {  // a precision model's joint encoder needs the 8th input
   Architecture a = tiny_precision_architecture();
   a.proprio_encoder = tiny_architecture().proprio_encoder;

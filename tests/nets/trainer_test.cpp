@@ -35,6 +35,14 @@ const Dataset& toy_data() {
   return d;
 }
 
+// An empty directory of the test's own under the build tree.
+fs::path fresh_scratch_dir(const std::string& name) {
+  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
 std::vector<std::byte> bytes_of(const TrainedModel& m) { return encode_safetensors(to_safetensors(m)); }
 
 // Mean squared error of normalised joints 1-2 (the ones the image shows) decoded from one modality.
@@ -120,9 +128,7 @@ TEST_CASE("same seed and thread count give the same weight bytes; resume equals 
   other_seed.seed = 8;
   CHECK(bytes_of(train(toy_data(), other_seed).trained) != a);
 
-  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "resume";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_scratch_dir("resume");
   TrainSettings first = s;
   first.epochs = 2;
   first.checkpoint_path = (dir / "ckpt.safetensors").string();
@@ -145,9 +151,7 @@ TEST_CASE("a run stopped mid-epoch resumes from its batch checkpoint to the same
   const TrainSettings s = tiny_settings();  // 800 training samples, batch 16: 50 batches per epoch
   const TrainResult whole = train(toy_data(), s);
   const auto uninterrupted = bytes_of(whole.trained);
-  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "resume_mid_epoch";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_scratch_dir("resume_mid_epoch");
   TrainSettings run = s;
   run.checkpoint_path = (dir / "ckpt.safetensors").string();
   run.checkpoint_every_batches = 7;
@@ -181,9 +185,7 @@ TEST_CASE("fine-tuning starts from the given weights and normalisation, and reco
   TrainSettings s = tiny_settings();
   s.epochs = 1;
   const TrainedModel base = train(toy_data(), s).trained;
-  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "fine_tune";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_scratch_dir("fine_tune");
   const std::string path = (dir / "base.safetensors").string();
   save_model(path, base);
   TrainSettings tune = s;
@@ -231,9 +233,7 @@ TEST_CASE("fusion calibration moves only the encoders' log-variance outputs") {
   s.loss.joint_input_noise_rad_max = 0.5;
   s.loss.joint_input_noise_fraction = 0.5;
   const TrainedModel base = train(toy_data(), s).trained;
-  const fs::path dir = fs::path(MAIF_BINARY_DIR) / "test_scratch" / "fusion_only";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_scratch_dir("fusion_only");
   const std::string path = (dir / "base.safetensors").string();
   save_model(path, base);
   TrainSettings calibrate = s;

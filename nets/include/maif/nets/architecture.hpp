@@ -267,20 +267,17 @@ constexpr Architecture mvae128p() {
   return a;
 }
 
-// mvae128p with the noise-aware precision fusion (Fusion::precision_noise): the joint encoder's last
-// layer gives mu_q, logvar_q and logscale_q.
-constexpr Architecture mvae128pn() {
-  constexpr Activation R = Activation::relu, I = Activation::identity;
-  Architecture a = mvae128p();
-  a.name = "mvae128pn";
+// A precision-fusion architecture turned noise-aware (Fusion::precision_noise): its joint encoder's
+// last layer gets a third block of latent_size outputs, [mu_q; logvar_q; logscale_q].
+constexpr Architecture noise_aware(Architecture a, std::string_view name) {
+  a.name = name;
   a.fusion = Fusion::precision_noise;
-  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1})
-                          .fc({128, 1, 1}, R)
-                          .fc({256, 1, 1}, R)
-                          .fc({3, 16, 16}, I)  // mu_q, logvar_q, logscale_q
-                          .net;
+  a.proprio_encoder.layers[a.proprio_encoder.count - 1].out.c = 3 * a.latent.c;
   return a;
 }
+
+// mvae128p with the noise-aware precision fusion.
+constexpr Architecture mvae128pn() { return noise_aware(mvae128p(), "mvae128pn"); }
 
 // The paper's architecture (its Table and its code, see shared/reference/maif-code-facts.md), with
 // two deliberate differences: the joint decoder's last layer is linear because joints are normalised
@@ -351,32 +348,19 @@ constexpr Architecture fixture32p() {
   return a;
 }
 
-// mvae128p with the sensor-only precision fusion (Fusion::precision_sensor): the same shapes, the
-// joint encoder's second output block is logscale_q.
-constexpr Architecture mvae128ps() {
-  Architecture a = mvae128p();
-  a.name = "mvae128ps";
+// A precision-fusion architecture with the sensor-only fusion (Fusion::precision_sensor): the same
+// shapes, the joint encoder's second output block read as logscale_q.
+constexpr Architecture sensor_only(Architecture a, std::string_view name) {
+  a.name = name;
   a.fusion = Fusion::precision_sensor;
   return a;
 }
 
-// fixture32p with the sensor-only precision fusion (tests/maif).
-constexpr Architecture fixture32ps() {
-  Architecture a = fixture32p();
-  a.name = "fixture32ps";
-  a.fusion = Fusion::precision_sensor;
-  return a;
-}
+constexpr Architecture mvae128ps() { return sensor_only(mvae128p(), "mvae128ps"); }
+constexpr Architecture fixture32ps() { return sensor_only(fixture32p(), "fixture32ps"); }  // tests/maif
 
 // fixture32p with the noise-aware precision fusion (tests/maif: the start-up encoder's third output block).
-constexpr Architecture fixture32pn() {
-  constexpr Activation R = Activation::relu, I = Activation::identity;
-  Architecture a = fixture32p();
-  a.name = "fixture32pn";
-  a.fusion = Fusion::precision_noise;
-  a.proprio_encoder = NetworkBuilder("enc_q", {joint_count + 1, 1, 1}).fc({32, 1, 1}, R).fc({3, 8, 8}, I).net;
-  return a;
-}
+constexpr Architecture fixture32pn() { return noise_aware(fixture32p(), "fixture32pn"); }
 
 inline constexpr std::array<std::string_view, 9> architecture_names{
     "mvae128", "mvae128p", "mvae128pn", "mvae128ps", "paper", "fixture32", "fixture32p", "fixture32pn", "fixture32ps"};
