@@ -46,6 +46,10 @@ void add_babble_command(CLI::App& app) {
   c->add_option("--seed", f->config.seed, "Seed of the random goals")->capture_default_str();
   c->add_option("--out", f->out_dir, "Output directory (q.npy, qdot.npy, images.npy, meta.json)")->required();
   c->add_option("--size", f->config.image_size, "Image width = height [px]")->capture_default_str();
+  c->add_option("--supersampling", f->config.supersampling,
+                "Camera samples per pixel side, averaged (1: one sample per pixel; see `maif sim --supersampling`)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   c->add_option("--ranges", f->ranges,
                 "Joint box of the goals: paper (the paper code's ranges; they exclude its own goals) or reach "
                 "(covers the paper's goals and home: what the shipped model is trained on)")

@@ -102,6 +102,7 @@ nets::Dataset babble(const plant::ArmDescription& arm, const BabblingConfig& cfg
       plant::Plant p(arm, pc);
       plant::CameraConfig cc;
       cc.placement.width = cc.placement.height = cfg.image_size;
+      cc.supersampling = cfg.supersampling;
       plant::Camera camera(arm, cc);
       auto controller = make_baseline_controller(cfg.controller, arm, ControllerOptions{});
       for (int c = next_chunk++; c < chunks; c = next_chunk++) run_chunk(cfg, c, p, camera, *controller, d, done);
@@ -134,7 +135,10 @@ nets::Dataset babble(const plant::ArmDescription& arm, const BabblingConfig& cfg
   d.meta["goal_time_s"] = cfg.goal_time_s;
   d.meta["sample_interval_s"] = cfg.sample_interval_s;
   d.meta["chunk_samples"] = cfg.chunk_samples;
-  d.meta["camera"] = {{"width", cfg.image_size}, {"height", cfg.image_size}, {"model", "plant::CameraConfig defaults"}};
+  d.meta["camera"] = {{"width", cfg.image_size},
+                      {"height", cfg.image_size},
+                      {"supersampling", cfg.supersampling},
+                      {"model", "plant::CameraConfig defaults"}};
   d.meta["urdf"] = arm.source_path;
   return d;
 }

@@ -21,6 +21,7 @@ struct BabblingConfig {
   int samples = 1000;
   std::uint64_t seed = 1;
   int image_size = 128;
+  int supersampling = 1;            // plant::CameraConfig::supersampling
   JointBox box = reach_box();
   std::string controller = "bpc";   // drives the plant between goals
   double goal_time_s = 1.5;         // a new goal this often; BPC needs ~1.5 s, a longer hold only adds resting frames

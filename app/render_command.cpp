@@ -24,6 +24,7 @@ struct RenderFlags {
   std::string q;
   std::string out;
   int size = 128;
+  int supersampling = 1;
   std::string camera;
   std::string hand = "on";
   std::string urdf;
@@ -67,6 +68,7 @@ void run(const RenderFlags& f) {
 
   plant::CameraConfig config;
   config.placement.width = config.placement.height = f.size;
+  config.supersampling = f.supersampling;
   if (!f.camera.empty()) apply_camera_flag(f.camera, config.placement);
   plant::Camera camera(arm, config);
 
@@ -98,6 +100,10 @@ void add_render_command(CLI::App& app) {
   render->add_option("--q", flags->q, "Joint angles [rad], comma-separated, one per joint")->required();
   render->add_option("--out", flags->out, "Output file (8-bit grayscale PNG)")->required();
   render->add_option("--size", flags->size, "Image width = height [px]")->capture_default_str();
+  render->add_option("--supersampling", flags->supersampling,
+                     "Samples per pixel side, averaged (an area-integrating sensor; 1 = one sample per pixel)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   render->add_option("--camera", flags->camera,
                      "Camera as 'ex,ey,ez,tx,ty,tz,fov': eye and target [m], vertical field of view [deg]; "
                      "default " + default_camera_text());

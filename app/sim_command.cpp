@@ -51,6 +51,7 @@ struct SimFlags {
   std::string camera = "auto";
   double camera_rate_hz = 10.0;
   int image_size = 128;
+  int supersampling = 1;
   bool save_frames = false;
   std::optional<double> soak_window_s;  // unset = off
   double visual_noise = 0.0;
@@ -184,6 +185,7 @@ void run(const SimFlags& f) {
       throw std::invalid_argument("--visual-noise must be a variance >= 0");
     plant::CameraFeedConfig cam;
     cam.camera.placement.width = cam.camera.placement.height = f.image_size;
+    cam.camera.supersampling = f.supersampling;
     cam.rate_hz = f.camera_rate_hz;
     cam.disturbance.noise_variance = f.visual_noise;
     cam.disturbance.occluded = parse_on_off("--occlusion", f.occlusion);
@@ -239,6 +241,7 @@ void run(const SimFlags& f) {
   if (camera_on) {
     config["camera_rate_hz"] = f.camera_rate_hz;
     config["image_size"] = f.image_size;
+    config["supersampling"] = f.supersampling;
     config["visual_noise_variance"] = f.visual_noise;
     config["occlusion"] = setup.camera->disturbance.occluded;
   }
@@ -329,6 +332,11 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str();
   sim->add_option("--camera-rate", flags->camera_rate_hz, "Camera frame rate [Hz] (the paper: 10)")->capture_default_str();
   sim->add_option("--image-size", flags->image_size, "Camera image width = height [px]")->capture_default_str();
+  sim->add_option("--supersampling", flags->supersampling,
+                  "Camera samples per pixel side, averaged (use the value the model's babbling used: its dataset's "
+                  "meta.json camera.supersampling)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   sim->add_flag("--save-frames", flags->save_frames, "Write every frame of the first episode to DIR/frames/ (PNG)");
   sim->add_option("--soak-window", flags->soak_window_s,
                   "Soak monitor: per window of this many simulated seconds, the controller call's CPU and wall "

@@ -73,10 +73,29 @@ struct Camera::Impl {
   std::vector<std::uint32_t> triangles;    // three indices into `posed` per triangle
   std::vector<GLfloat> vertices;           // the triangle list GL draws: `posed` spread by `triangles`
   std::vector<GLfloat> colours;            // per triangle-list vertex: the visual's grey level as RGB
-  std::vector<std::uint8_t> rgba;          // OSMesa's colour buffer, rows from the bottom
+  std::vector<std::uint8_t> rgba;          // OSMesa's colour buffer (s W x s H), rows from the bottom
   OSMesaContext context = nullptr;
 
   explicit Impl(const CameraConfig& c) : config(c), view(c.placement) {}
+
+  int samples() const { return config.supersampling; }
+  int buffer_width() const { return samples() * view.width(); }
+  int buffer_height() const { return samples() * view.height(); }
+
+  // Grey level of image pixel (row from the top, col): the rounded mean of its s x s samples' red
+  // channel (R = G = B). Integer arithmetic: the same bytes on every machine that rasterises the same.
+  std::uint8_t pixel(std::size_t row, std::size_t col) const {
+    const std::size_t s = static_cast<std::size_t>(samples()), bw = static_cast<std::size_t>(buffer_width());
+    const std::size_t bh = static_cast<std::size_t>(buffer_height());
+    if (s == 1) return rgba[4 * (bw * (bh - 1 - row) + col)];
+    unsigned sum = 0;
+    for (std::size_t dy = 0; dy < s; ++dy) {
+      const std::uint8_t* line = rgba.data() + 4 * (bw * (bh - 1 - (s * row + dy)) + s * col);  // GL rows start at the bottom
+      for (std::size_t dx = 0; dx < s; ++dx) sum += line[4 * dx];
+    }
+    const unsigned n = static_cast<unsigned>(s * s);
+    return static_cast<std::uint8_t>((sum + n / 2) / n);
+  }
 
   const UnitMesh& mesh_of(Shape::Kind kind) const {
     switch (kind) {
@@ -89,9 +108,9 @@ struct Camera::Impl {
 
   void make_current() {
     if (OSMesaGetCurrentContext() == context) return;
-    if (!OSMesaMakeCurrent(context, rgba.data(), GL_UNSIGNED_BYTE, view.width(), view.height()))
-      throw std::runtime_error("camera: OSMesaMakeCurrent failed for a " + std::to_string(view.width()) + "x" +
-                               std::to_string(view.height()) + " RGBA buffer");
+    if (!OSMesaMakeCurrent(context, rgba.data(), GL_UNSIGNED_BYTE, buffer_width(), buffer_height()))
+      throw std::runtime_error("camera: OSMesaMakeCurrent failed for a " + std::to_string(buffer_width()) + "x" +
+                               std::to_string(buffer_height()) + " RGBA buffer");
   }
 
   // Unit meshes -> eye coordinates. Normals go through the inverse transpose of the linear part (the
@@ -126,6 +145,11 @@ Camera::Camera(const ArmDescription& arm, const CameraConfig& config) : impl_(st
   require(config.light_towards.allFinite() && config.light_towards.norm() > 1e-9, "light direction must be non-zero");
   require(config.cylinder_segments >= 3 && config.sphere_stacks >= 2,
           "tessellation needs >= 3 cylinder segments and >= 2 sphere stacks");
+  require(config.supersampling >= 1 && config.supersampling <= 8,
+          "supersampling must be 1..8 samples per pixel side, got " + std::to_string(config.supersampling));
+  require(static_cast<long>(config.supersampling) * config.placement.width <= 8192 &&
+              static_cast<long>(config.supersampling) * config.placement.height <= 8192,
+          "the rendered buffer (supersampling x size) must be at most 8192 px a side");
   m.meshes = {camera_detail::unit_cylinder(config.cylinder_segments), camera_detail::unit_sphere(config.sphere_stacks),
               camera_detail::unit_box()};
   m.link_count = arm.links.size();
@@ -147,7 +171,7 @@ Camera::Camera(const ArmDescription& arm, const CameraConfig& config) : impl_(st
   }
   m.posed.assign(6 * vertex_count, 0.0f);
   m.vertices.assign(6 * m.triangles.size(), 0.0f);
-  m.rgba.assign(4 * pixel_count(), 0);
+  m.rgba.assign(4 * static_cast<std::size_t>(m.buffer_width()) * static_cast<std::size_t>(m.buffer_height()), 0);
 
   check_gallium_driver_variable();
   m.context = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
@@ -162,7 +186,7 @@ Camera::Camera(const ArmDescription& arm, const CameraConfig& config) : impl_(st
     throw;
   }
 
-  glViewport(0, 0, width(), height());
+  glViewport(0, 0, m.buffer_width(), m.buffer_height());
   glMatrixMode(GL_PROJECTION);
   glLoadMatrixd(m.view.gl_projection().data());
   glMatrixMode(GL_MODELVIEW);
@@ -241,21 +265,15 @@ void Camera::render(const std::vector<Eigen::Isometry3d>& link_poses) {
 void Camera::read(std::span<std::uint8_t> out) const {
   check_read_size(out.size());
   const std::size_t w = static_cast<std::size_t>(width()), h = static_cast<std::size_t>(height());
-  for (std::size_t row = 0; row < h; ++row) {
-    const std::uint8_t* source = impl_->rgba.data() + 4 * w * (h - 1 - row);  // GL rows start at the bottom
-    std::uint8_t* target = out.data() + w * row;
-    for (std::size_t col = 0; col < w; ++col) target[col] = source[4 * col];  // grey: R = G = B
-  }
+  for (std::size_t row = 0; row < h; ++row)
+    for (std::size_t col = 0; col < w; ++col) out[w * row + col] = impl_->pixel(row, col);
 }
 
 void Camera::read(std::span<float> out) const {
   check_read_size(out.size());
   const std::size_t w = static_cast<std::size_t>(width()), h = static_cast<std::size_t>(height());
-  for (std::size_t row = 0; row < h; ++row) {
-    const std::uint8_t* source = impl_->rgba.data() + 4 * w * (h - 1 - row);
-    float* target = out.data() + w * row;
-    for (std::size_t col = 0; col < w; ++col) target[col] = static_cast<float>(source[4 * col]) / 255.0f;
-  }
+  for (std::size_t row = 0; row < h; ++row)
+    for (std::size_t col = 0; col < w; ++col) out[w * row + col] = static_cast<float>(impl_->pixel(row, col)) / 255.0f;
 }
 
 }  // namespace maif::plant

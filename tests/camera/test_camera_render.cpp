@@ -300,6 +300,89 @@ TEST_CASE("bad input gives a clear error") {
   config = CameraConfig{};
   config.placement.target = config.placement.eye;
   CHECK_THROWS_AS(Camera(arm, config), std::invalid_argument);
+  for (const int samples : {0, 9, -1}) {
+    config = CameraConfig{};
+    config.supersampling = samples;
+    CHECK_THROWS_AS(Camera(arm, config), std::invalid_argument);
+  }
+  config = CameraConfig{};
+  config.placement.width = config.placement.height = 2048;
+  config.supersampling = 5;  // a 10240 px buffer
+  CHECK_THROWS_AS(Camera(arm, config), std::invalid_argument);
+}
+
+TEST_CASE("supersampling: each pixel is the rounded mean of the s x s sub-pixels a camera s times finer sees") {
+  const RigidBodyModel model(maif::test::panda_with_hand());
+  for (const int s : {2, 4}) {
+    CameraConfig coarse = config_of_size(64), fine = config_of_size(64 * s);
+    coarse.supersampling = s;
+    Camera averaged(maif::test::panda_with_hand(), coarse), detailed(maif::test::panda_with_hand(), fine);
+    for (const auto& q : maif::test::babbling_poses(3, 7)) {
+      const auto poses = poses_of(model, q);
+      const auto image = render(averaged, poses), sub = render(detailed, poses);
+      std::vector<std::uint8_t> expected(image.size());
+      const int w = 64 * s;
+      for (int r = 0; r < 64; ++r)
+        for (int c = 0; c < 64; ++c) {
+          int sum = 0;
+          for (int dr = 0; dr < s; ++dr)
+            for (int dc = 0; dc < s; ++dc) sum += sub[static_cast<std::size_t>((s * r + dr) * w + s * c + dc)];
+          expected[static_cast<std::size_t>(r * 64 + c)] = static_cast<std::uint8_t>((sum + s * s / 2) / (s * s));
+        }
+      CAPTURE(s);
+      CHECK(image == expected);
+      std::vector<float> as_float(image.size());
+      averaged.read(as_float);
+      for (std::size_t i = 0; i < image.size(); ++i) REQUIRE(as_float[i] == static_cast<float>(image[i]) / 255.0f);
+    }
+  }
+}
+
+TEST_CASE("supersampling: a sub-pixel motion of the arm's silhouette moves the image's grey centroid with it") {
+  // A white square slides sideways by one pixel in tenths of a pixel. One sample per pixel sees each
+  // edge jump once (the centroid takes at most three values); 4 x 4 samples per pixel follow it in
+  // quarter-pixel steps, so the grey centroid tracks the true position to about a tenth of a pixel.
+  Shape box;
+  box.kind = Shape::Kind::box;
+  box.size = {0.01, 0.4, 0.4};  // thin along the viewing axis, 0.4 m square facing the camera
+  CameraConfig config = config_of_size(64);
+  config.placement.eye = {2.0, 0.0, 0.0};
+  config.placement.target = Eigen::Vector3d::Zero();
+  config.ambient = 1.0;  // flat shading: every covered sample is white
+  config.diffuse = 0.0;
+  const double depth = 2.0 - 0.005;  // to the square's face
+  const double metres_per_pixel =
+      2.0 * depth * std::tan(config.placement.vertical_fov_deg * std::numbers::pi / 360.0) / 64.0;
+  for (const int s : {1, 4}) {
+    config.supersampling = s;
+    Camera camera(shapes_only({box}), config);
+    std::vector<double> centroid;
+    for (int step = 0; step <= 10; ++step) {
+      std::vector<Eigen::Isometry3d> poses{
+          Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.1 * step * metres_per_pixel, 0.0))};
+      const auto image = render(camera, poses);
+      double mass = 0, moment = 0;
+      for (int r = 0; r < 64; ++r)
+        for (int c = 0; c < 64; ++c) {
+          const double v = image[static_cast<std::size_t>(r * 64 + c)] / 255.0;
+          mass += v, moment += v * (c + 0.5);
+        }
+      REQUIRE(mass > 100);
+      centroid.push_back(moment / mass);
+    }
+    int distinct = 1;
+    for (std::size_t i = 1; i < centroid.size(); ++i) distinct += centroid[i] != centroid[i - 1];
+    CAPTURE(s);
+    if (s == 1) {
+      CHECK(distinct <= 3);
+    } else {
+      CHECK(distinct >= 5);
+      for (int step = 0; step <= 10; ++step) {
+        CAPTURE(step);
+        CHECK(std::abs(std::abs(centroid[static_cast<std::size_t>(step)] - centroid[0]) - 0.1 * step) < 0.15);
+      }
+    }
+  }
 }
 
 // Run by the ctest entry camera_missing_osmesa with GALLIUM_DRIVER naming no driver, so that OSMesa finds

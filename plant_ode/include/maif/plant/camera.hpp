@@ -9,6 +9,8 @@
 //   (camera_view.hpp); the renderer uses exactly its matrices, so view().project(p) is where p appears.
 // * Shading: one directional light plus ambient, Lambertian (no specular), plain background; the grey
 //   level of a surface is luminance * (ambient + diffuse * max(0, n . l)), quantised to 8 bits.
+// * Sampling: CameraConfig::supersampling s renders s x s samples per pixel (a buffer s W x s H, the same
+//   projection) and averages each block, rounded to the nearest grey level: an area-integrating sensor.
 // * Resources: one OSMesa context per Camera, created in the constructor with everything a frame needs:
 //   meshes of the unit cylinder, sphere and box (tessellated once; each visual is a scaled unit shape)
 //   and the vertex arrays. A frame poses the meshes on the CPU and draws them in one glDrawArrays call.
@@ -44,6 +46,11 @@ struct CameraConfig {
   Eigen::Vector3d light_towards{1.0, -0.6, 1.2};          // world direction pointing at the light
   int cylinder_segments = 24;                             // tessellation of the unit shapes
   int sphere_stacks = 10;
+  // Each pixel is the mean of supersampling x supersampling rasterised samples (1 = one sample at the
+  // pixel centre). A real sensor integrates light over the pixel's area, so an edge crossing a pixel
+  // gives an intermediate grey that moves smoothly with the pose; one sample per pixel jumps by a
+  // whole pixel instead, which hides sub-pixel motion of the wrist and hand. 1..8.
+  int supersampling = 1;
 };
 
 class Camera {
