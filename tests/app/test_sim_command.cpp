@@ -75,3 +75,27 @@ TEST_CASE("the camera in the loop: frames at their own rate, noise and occlusion
   CHECK(bad.exit_code != 0);
   CHECK(bad.err.find("--visual-noise") != std::string::npos);
 }
+
+TEST_CASE("--supersampling: the loop's camera averages sub-pixel samples, and says which in the summary") {
+  const fs::path one = maif::test::scratch_dir("maif_sim_ss1"), four = maif::test::scratch_dir("maif_sim_ss4");
+  fs::remove_all(one);
+  fs::remove_all(four);
+  const std::string common = "sim --controller bpc --task goal --q-goal 0,0.2,0,-1,0,1.2,0.9 --goal-time 0.2 "
+                             "--save-frames --image-size 64 --plots off --out ";
+  REQUIRE(run_maif(common + one.string()).exit_code == 0);
+  REQUIRE(run_maif(common + four.string() + " --supersampling 4").exit_code == 0);
+  CHECK(nlohmann::json::parse(slurp(one / "summary.json"))["config"]["supersampling"] == 1);
+  CHECK(nlohmann::json::parse(slurp(four / "summary.json"))["config"]["supersampling"] == 4);
+  // The same pose, other grey levels along the silhouette's edges.
+  CHECK(slurp(one / "frames" / "frame_000000.png") != slurp(four / "frames" / "frame_000000.png"));
+  for (const std::string command : {"sim --controller bpc --supersampling 0 --out /tmp/maif_bad_ss",
+                                    "babble --samples 10 --supersampling 9 --out /tmp/maif_bad_ss",
+                                    "render --q 0,0,0,-1,0,1,0 --supersampling -2 --out /tmp/maif_bad_ss.png"}) {
+    const auto bad = run_maif(command);
+    CAPTURE(command);
+    CHECK(bad.exit_code != 0);
+    CHECK(bad.err.find("--supersampling") != std::string::npos);
+    CHECK(!fs::exists("/tmp/maif_bad_ss"));
+    CHECK(!fs::exists("/tmp/maif_bad_ss.png"));
+  }
+}
