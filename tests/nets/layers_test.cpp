@@ -9,6 +9,8 @@
 #include "maif/nets/network.hpp"
 #include "maif/nets/random.hpp"
 
+#include "central_difference.hpp"
+
 using namespace maif::nets;
 using Md = Matrix<double>;
 
@@ -137,7 +139,6 @@ TEST_CASE("forward matches naive reference loops for every layer kind") {
 }
 
 TEST_CASE("backward: weight, bias and input gradients equal central finite differences (double)") {
-  const double h = 1e-6;
   int index = 0;
   for (const LayerDesc& l : test_layers()) {
     CAPTURE(index);
@@ -153,15 +154,7 @@ TEST_CASE("backward: weight, bias and input gradients equal central finite diffe
       layer_forward(l, p, x, out);
       return dot(out, w);
     };
-    auto fd = [&](double& v) {
-      const double saved = v;
-      v = saved + h;
-      const double up = loss();
-      v = saved - h;
-      const double down = loss();
-      v = saved;
-      return (up - down) / (2 * h);
-    };
+    auto fd = [&](double& v) { return maif::test::central_difference(v, loss); };
     double worst = 0;
     for (Eigen::Index i = 0; i < x.size(); ++i) worst = std::max(worst, std::abs(fd(x.data()[i]) - dx.data()[i]));
     for (Eigen::Index i = 0; i < p.weight.size(); ++i)

@@ -9,9 +9,11 @@
 #include "maif/nets/normalisation.hpp"
 #include "maif/nets/toy_arm.hpp"
 #include "maif/nets/trainer.hpp"
+#include "central_difference.hpp"
 #include "tiny_architecture.hpp"
 
 using namespace maif::nets;
+using maif::test::central_difference;
 
 namespace {
 
@@ -28,18 +30,6 @@ Vector<double> weights_of(const Normalisation& n) {
   Vector<double> w(static_cast<Eigen::Index>(n.sigma_v.size()));
   for (Eigen::Index p = 0; p < w.size(); ++p) w[p] = std::pow(1 + std::sqrt(double(n.sigma_v[static_cast<std::size_t>(p)])), 2);
   return w;
-}
-
-// Central difference of f() in v (step 1e-6), v restored afterwards.
-template <class F>
-double central_difference(double& v, F f) {
-  const double saved = v, h = 1e-6;
-  v = saved + h;
-  const double up = f();
-  v = saved - h;
-  const double down = f();
-  v = saved;
-  return (up - down) / (2 * h);
 }
 
 }  // namespace
