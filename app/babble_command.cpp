@@ -6,6 +6,7 @@
 
 #include "babbling.hpp"
 #include "commands.hpp"
+#include "maif_controller.hpp"
 #include "maif/nets/dataset.hpp"
 
 namespace maif::app {
@@ -46,8 +47,10 @@ void add_babble_command(CLI::App& app) {
   c->add_option("--seed", f->config.seed, "Seed of the random goals")->capture_default_str();
   c->add_option("--out", f->out_dir, "Output directory (q.npy, qdot.npy, images.npy, meta.json)")->required();
   c->add_option("--size", f->config.image_size, "Image width = height [px]")->capture_default_str();
+  f->config.supersampling = model_camera_supersampling();
   c->add_option("--supersampling", f->config.supersampling,
-                "Camera samples per pixel side, averaged (1: one sample per pixel; see `maif sim --supersampling`)")
+                "Camera samples per pixel side, averaged (1: one sample per pixel; default: the camera the "
+                "compiled-in model was trained on)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
   c->add_option("--ranges", f->ranges,

@@ -202,6 +202,11 @@ class MaifController final : public LoopController, public MentalSimulation {
 
 bool maif_available() { return MaifRuntime::model().available; }
 
+int model_camera_supersampling() {
+  const MaifModelInfo m = MaifRuntime::model();
+  return m.available ? m.camera_supersampling : 1;
+}
+
 std::string maif_model_summary() {
   const MaifModelInfo m = MaifRuntime::model();
   if (!m.available) return "no trained model compiled in (data/weights/mvae128.safetensors missing at build time)";

@@ -12,6 +12,10 @@ namespace maif::app {
 
 bool maif_available();             // a trained model was compiled in
 std::string maif_model_summary();  // name, architecture, SHA-256, decoder multiply-adds
+// The camera the compiled-in model was trained on (plant::CameraConfig::supersampling; 1 without a
+// model): the default camera of `maif sim`, `babble`, `render` and `report`, so that the frames the
+// model sees come from the camera it learnt.
+int model_camera_supersampling();
 // Throws std::invalid_argument on bad parameters.
 std::unique_ptr<LoopController> make_maif_controller(const plant::ArmDescription& arm, const ControllerOptions& o);
 

@@ -259,6 +259,7 @@ MaifModelInfo MaifRuntime::model() {
   m.image_height = Model::image_height;
   m.image_width = Model::image_width;
   m.decoder_multiply_adds = Model::decoder_multiply_adds;
+  m.camera_supersampling = Model::camera_supersampling;
   return m;
 }
 

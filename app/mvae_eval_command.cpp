@@ -50,6 +50,12 @@ void run_eval(const EvalOptions& o) {
   if (d.sha256 == m.dataset_sha256)
     std::fprintf(stderr, "maif mvae-eval: warning: %s is the dataset the model was trained on (not held out)\n",
                  o.data.c_str());
+  const int data_camera = maif::nets::camera_supersampling(d);
+  if (data_camera != m.camera_supersampling)
+    std::fprintf(stderr,
+                 "maif mvae-eval: warning: %s was rendered with camera supersampling %d, the model was trained on "
+                 "%d\n",
+                 o.data.c_str(), data_camera, m.camera_supersampling);
   const maif::nets::EvaluationReport r = maif::nets::evaluate_model(m, d, {o.samples, o.noise_q, o.seed});
   nlohmann::json j = maif::nets::to_json(r);
   j["weights"] = o.weights;
@@ -57,6 +63,7 @@ void run_eval(const EvalOptions& o) {
   j["dataset_sha256"] = d.sha256;
   j["architecture"] = std::string(m.model.arch.name);
   j["noise_seed"] = o.seed;
+  j["camera_supersampling"] = {{"data", data_camera}, {"model", m.camera_supersampling}};
   maif::write_file_atomically(o.json, j.dump(2) + '\n');
   auto row = [](const char* name, const maif::nets::ReconstructionScores& s) {
     std::printf("  %-14s", name);

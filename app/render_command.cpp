@@ -10,6 +10,7 @@
 
 #include "cli_parsing.hpp"
 #include "commands.hpp"
+#include "maif_controller.hpp"
 #include "maif/atomic_file.hpp"
 #include "maif/plant/arm_description.hpp"
 #include "maif/plant/camera.hpp"
@@ -24,7 +25,7 @@ struct RenderFlags {
   std::string q;
   std::string out;
   int size = 128;
-  int supersampling = 1;
+  int supersampling = model_camera_supersampling();
   std::string camera;
   std::string hand = "on";
   std::string urdf;
@@ -101,7 +102,8 @@ void add_render_command(CLI::App& app) {
   render->add_option("--out", flags->out, "Output file (8-bit grayscale PNG)")->required();
   render->add_option("--size", flags->size, "Image width = height [px]")->capture_default_str();
   render->add_option("--supersampling", flags->supersampling,
-                     "Samples per pixel side, averaged (an area-integrating sensor; 1 = one sample per pixel)")
+                     "Samples per pixel side, averaged (an area-integrating sensor; 1 = one sample per pixel; default: "
+                     "the compiled-in model's training camera)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
   render->add_option("--camera", flags->camera,

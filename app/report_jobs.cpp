@@ -9,6 +9,7 @@
 #include "closed_loop.hpp"
 #include "controllers.hpp"
 #include "loop_observers.hpp"
+#include "maif_controller.hpp"
 #include "maif/plant/arm_description.hpp"
 #include "maif/plant/camera_feed.hpp"
 #include "maif/plant/plant.hpp"
@@ -157,6 +158,7 @@ nlohmann::ordered_json run_job(const JobSpec& spec, const std::string& fingerpri
   if (spec.camera) {
     plant::CameraFeedConfig cam;  // `maif sim`'s defaults: 128 x 128 at 10 Hz
     cam.camera.placement.width = cam.camera.placement.height = 128;
+    cam.camera.supersampling = model_camera_supersampling();  // the camera the model was trained on
     cam.rate_hz = 10.0;
     cam.disturbance.noise_variance = spec.visual_noise;
     cam.disturbance.occluded = spec.occluded;

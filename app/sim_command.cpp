@@ -51,7 +51,7 @@ struct SimFlags {
   std::string camera = "auto";
   double camera_rate_hz = 10.0;
   int image_size = 128;
-  int supersampling = 1;
+  int supersampling = model_camera_supersampling();
   bool save_frames = false;
   std::optional<double> soak_window_s;  // unset = off
   double visual_noise = 0.0;
@@ -333,8 +333,8 @@ void add_sim_command(CLI::App& app) {
   sim->add_option("--camera-rate", flags->camera_rate_hz, "Camera frame rate [Hz] (the paper: 10)")->capture_default_str();
   sim->add_option("--image-size", flags->image_size, "Camera image width = height [px]")->capture_default_str();
   sim->add_option("--supersampling", flags->supersampling,
-                  "Camera samples per pixel side, averaged (use the value the model's babbling used: its dataset's "
-                  "meta.json camera.supersampling)")
+                  "Camera samples per pixel side, averaged (default: the camera the compiled-in model was trained "
+                  "on; another value feeds it frames of a camera it has not seen)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
   sim->add_flag("--save-frames", flags->save_frames, "Write every frame of the first episode to DIR/frames/ (PNG)");

@@ -153,4 +153,13 @@ Dataset decode_dataset(const std::string& meta_text, const std::vector<std::byte
   return d;
 }
 
+int camera_supersampling(const Dataset& d) {
+  const auto camera = d.meta.find("camera");
+  if (camera == d.meta.end() || !camera->is_object() || !camera->contains("supersampling")) return 1;
+  const nlohmann::json& s = (*camera)["supersampling"];
+  if (!s.is_number_integer() || s.get<std::int64_t>() < 1 || s.get<std::int64_t>() > 8)
+    throw DatasetError("dataset: meta.json camera.supersampling must be an integer 1..8, got " + s.dump());
+  return s.get<int>();
+}
+
 }  // namespace maif::nets

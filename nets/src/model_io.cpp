@@ -162,6 +162,12 @@ TrainedModel read_model(const SafetensorsFile& f, const std::string& what, bool 
   std::copy(sq.values.begin(), sq.values.end(), s.sigma_q.begin());
   s.sigma_v = need(f, "sigma_v", {arch.image_height, arch.image_width}, where).values;
   m.training = parse_meta(f, "training", where);
+  if (const auto it = f.metadata.find("camera_supersampling"); it != f.metadata.end()) {
+    const std::string& text = it->second;
+    if (text.size() != 1 || text[0] < '1' || text[0] > '8')
+      throw SafetensorsError(where + "camera_supersampling must be an integer 1..8, got '" + text + "'");
+    m.camera_supersampling = text[0] - '0';
+  }
   return m;
 }
 
@@ -198,6 +204,10 @@ SafetensorsFile to_safetensors(const TrainedModel& m) {
   f.metadata["joint_output"] = "normalised";
   f.metadata["dataset_sha256"] = m.dataset_sha256;
   f.metadata["training"] = m.training.dump();
+  if (m.camera_supersampling < 1 || m.camera_supersampling > 8)
+    throw SafetensorsError("save model: camera_supersampling must be 1..8, got " +
+                           std::to_string(m.camera_supersampling));
+  f.metadata["camera_supersampling"] = std::to_string(m.camera_supersampling);
   return f;
 }
 

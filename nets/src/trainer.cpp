@@ -339,6 +339,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
       throw std::invalid_argument("train: checkpoint was trained on dataset " + state.trained.dataset_sha256 +
                                   ", this dataset is " + data.sha256);
   }
+  state.trained.camera_supersampling = camera_supersampling(data);  // the camera the model learns to see
 
   const Vector<float> weights = pixel_weights(state.trained.normalisation);
   LossSettings loss = s.loss;  // the joint-noise augmentation in normalised units of this normalisation

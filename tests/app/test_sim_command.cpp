@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "maif/nets/model_io.hpp"
 #include "run_maif.hpp"
 #include "scratch_dir.hpp"
 
@@ -82,10 +83,21 @@ TEST_CASE("--supersampling: the loop's camera averages sub-pixel samples, and sa
   fs::remove_all(four);
   const std::string common = "sim --controller bpc --task goal --q-goal 0,0.2,0,-1,0,1.2,0.9 --goal-time 0.2 "
                              "--save-frames --image-size 64 --plots off --out ";
-  REQUIRE(run_maif(common + one.string()).exit_code == 0);
+  const fs::path model_default = maif::test::scratch_dir("maif_sim_ss_default");
+  fs::remove_all(model_default);
+  REQUIRE(run_maif(common + one.string() + " --supersampling 1").exit_code == 0);
   REQUIRE(run_maif(common + four.string() + " --supersampling 4").exit_code == 0);
+  REQUIRE(run_maif(common + model_default.string()).exit_code == 0);
   CHECK(nlohmann::json::parse(slurp(one / "summary.json"))["config"]["supersampling"] == 1);
   CHECK(nlohmann::json::parse(slurp(four / "summary.json"))["config"]["supersampling"] == 4);
+  // Without the flag: the camera the compiled-in model was trained on (its metadata, baked in by
+  // codegen), the shipped model's being 4 x 4 samples a pixel; one sample a pixel without a model.
+#if defined(MAIF_MODEL_WEIGHTS_FILE)
+  const int trained_on = maif::nets::load_model(MAIF_MODEL_WEIGHTS_FILE).camera_supersampling;
+#else
+  const int trained_on = 1;
+#endif
+  CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["supersampling"] == trained_on);
   // The same pose, other grey levels along the silhouette's edges.
   CHECK(slurp(one / "frames" / "frame_000000.png") != slurp(four / "frames" / "frame_000000.png"));
   for (const std::string command : {"sim --controller bpc --supersampling 0 --out /tmp/maif_bad_ss",

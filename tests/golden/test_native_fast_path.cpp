@@ -58,16 +58,20 @@ TEST_CASE("the -march=native fast path agrees with the pinned golden trace (ship
 // iteration amplifies rounding, which shows as the native fast path (FMA contraction, AVX blocking)
 // parting from the pinned build on the same inputs. The joint terms' weight k_q z_rate does not
 // matter here (k_q 0.3 and 0.6 at the same k_v z_rate part at the same step). Measured on the shipped
-// model, 100 steps of the standard trace, this test's output: k_v z_rate 0.8 (the default, 1e-4 x 8000)
-// and 2.0 (2.5e-4 x 8000, 5e-4 x 4000, 1e-3 x 2000) agree within 3.2e-6 relative; 3.2 (4e-4 x 8000)
-// parts beyond 1e-4 at step 92, 4.0 (5e-4 x 8000) at step 13. So the image weight that the loop can
-// use is bounded by the step, not by k_v alone: a larger k_v needs a proportionally smaller z_rate
-// (a slower joint belief) or an implicit step. The stable settings are checked; the unstable ones are printed (whether rounding
+// model (mvae128ps trained on the supersampled camera), 100 steps of the standard trace, this test's
+// output: k_v z_rate 0.8 (the default, 1e-4 x 8000) and 1.2 (1.5e-4 x 8000, 3e-4 x 4000, 6e-4 x 2000)
+// agree within 5e-6 relative; 1.6 (2e-4 x 8000) parts beyond 1e-4 at step 91, 2.0 (2.5e-4 x 8000,
+// 5e-4 x 4000, 1e-3 x 2000) at steps 61, 66 and 17, 3.2 and 4.0 sooner (the model before it, on the
+// one-sample camera, held to 2.0). So the image weight that the loop can use is bounded by the step,
+// not by k_v alone: a larger k_v needs a proportionally smaller z_rate (a slower joint belief) or an
+// implicit step. The stable settings are checked; the unstable ones are printed (whether rounding
 // differences exist at all depends on the host's vector unit).
-TEST_CASE("the z step's stability edge on the shipped model: k_v z_rate up to 2 stays within tolerance") {
+TEST_CASE("the z step's stability edge on the shipped model: k_v z_rate up to 1.2 stays within tolerance") {
   struct Setting { float k_v, z_rate; bool stable; };
-  const Setting settings[] = {{1e-4f, 8000.0f, true}, {2.5e-4f, 8000.0f, true}, {5e-4f, 4000.0f, true},
-                              {1e-3f, 2000.0f, true}, {4e-4f, 8000.0f, false}, {5e-4f, 8000.0f, false}};
+  const Setting settings[] = {{1e-4f, 8000.0f, true},    {1.5e-4f, 8000.0f, true},  {3e-4f, 4000.0f, true},
+                              {6e-4f, 2000.0f, true},    {2e-4f, 8000.0f, false},   {2.5e-4f, 8000.0f, false},
+                              {5e-4f, 4000.0f, false},   {1e-3f, 2000.0f, false},   {4e-4f, 8000.0f, false},
+                              {5e-4f, 8000.0f, false}};
   const std::filesystem::path dir = maif::test::scratch_dir("maif_stability_edge");
   std::filesystem::create_directories(dir);
   std::vector<unsigned char> arena(16u << 20);

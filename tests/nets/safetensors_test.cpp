@@ -169,6 +169,23 @@ TEST_CASE("a trained model round-trips through safetensors and is checked agains
   SafetensorsFile bad_meta = f;
   bad_meta.metadata["q_std"] = "[1, 2]";
   CHECK(contains(message(bad_meta, &arch), "not 7 numbers"));
+
+  // The training camera: written, read back, checked; a file from before the key reads as 1.
+  CHECK(f.metadata.at("camera_supersampling") == "1");
+  TrainedModel seen_finer = m;
+  seen_finer.camera_supersampling = 4;
+  CHECK(model_from_safetensors(to_safetensors(seen_finer), "m", &arch).camera_supersampling == 4);
+  SafetensorsFile before_the_key = f;
+  before_the_key.metadata.erase("camera_supersampling");
+  CHECK(model_from_safetensors(before_the_key, "m", &arch).camera_supersampling == 1);
+  for (const char* bad : {"0", "9", "4.0", "", "-1", "44"}) {
+    SafetensorsFile bad_camera = f;
+    bad_camera.metadata["camera_supersampling"] = bad;
+    CAPTURE(bad);
+    CHECK(contains(message(bad_camera, &arch), "camera_supersampling must be an integer 1..8"));
+  }
+  seen_finer.camera_supersampling = 0;
+  CHECK_THROWS_AS(to_safetensors(seen_finer), SafetensorsError);
 }
 
 TEST_CASE("a checkpoint carries the optimiser state") {

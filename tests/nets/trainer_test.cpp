@@ -206,6 +206,15 @@ TEST_CASE("fine-tuning starts from the given weights and normalisation, and reco
   TrainSettings other = tune;  // the file must hold the architecture being trained
   other.architecture = test::tiny_precision_architecture();
   CHECK_THROWS(train(toy_data(), other));
+
+  // The model records the camera of the data it was trained on (the fine-tune's, not the base's).
+  CHECK(base.camera_supersampling == 1);  // toy data: no camera in its meta, i.e. one sample a pixel
+  Dataset finer = toy_data();
+  finer.meta["camera"] = {{"supersampling", 4}};
+  CHECK(train(finer, tune).trained.camera_supersampling == 4);
+  finer.meta["camera"]["supersampling"] = 12;
+  CHECK_THROWS_WITH_AS(train(finer, tune), "dataset: meta.json camera.supersampling must be an integer 1..8, got 12",
+                       DatasetError);
 }
 
 TEST_CASE("fine-tuning grows a precision-fusion model to the noise-aware fusion, with the same z at sd 0") {

@@ -42,6 +42,10 @@ struct Dataset {
 void write_dataset(const std::string& dir, Dataset& d);
 Dataset read_dataset(const std::string& dir);
 
+// The camera samples per pixel side its producer recorded (meta camera.supersampling, as `maif babble`
+// writes it; 1 when absent, as in datasets from before the option); DatasetError outside 1..8.
+int camera_supersampling(const Dataset& d);
+
 // The same checks on the four files' contents already in memory (read_dataset reads them and calls
 // this); `dir` names the dataset in error messages.
 Dataset decode_dataset(const std::string& meta_json, const std::vector<std::byte>& q_npy,

@@ -7,7 +7,9 @@
 //   metadata  format = "maif-mvae-1", architecture = "mvae128" | "paper",
 //             q_mean, q_std = JSON arrays of 7 numbers, image_mean, image_std = numbers (as text),
 //             image_output = "intensity" (dec_v predicts [0,1] intensities), joint_output =
-//             "normalised" (dec_q predicts (q - q_mean) / q_std), dataset_sha256, training = JSON.
+//             "normalised" (dec_q predicts (q - q_mean) / q_std), dataset_sha256, training = JSON,
+//             camera_supersampling = the training images' camera samples per pixel side, a decimal
+//             integer 1..8 (plant::CameraConfig::supersampling; absent in files from before it: 1).
 // A checkpoint is the same file plus the optimiser state: "adam.m.<tensor>", "adam.v.<tensor>" and
 // metadata adam_steps, epochs_done (non-negative decimal integers) and, for a checkpoint written in the
 // middle of an epoch, batches_done (batches of epoch epochs_done already trained) and epoch_sums (JSON:
@@ -41,6 +43,9 @@ struct TrainedModel {
   Normalisation normalisation;
   std::string dataset_sha256;
   nlohmann::json training = nlohmann::json::object();  // settings and results, free-form
+  // The camera the training images came from (its samples per pixel side): a controller must feed
+  // the model frames of the same camera, so the model carries it (codegen bakes it in).
+  int camera_supersampling = 1;
 };
 
 struct Checkpoint {
