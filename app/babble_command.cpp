@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "babbling.hpp"
+#include "cli_parsing.hpp"
 #include "commands.hpp"
 #include "maif_controller.hpp"
 #include "maif/nets/dataset.hpp"
@@ -15,6 +16,7 @@ namespace {
 struct BabbleFlags {
   BabblingConfig config;
   std::string ranges = "reach";
+  std::string hand = "off";
   std::string out_dir;
 };
 
@@ -22,7 +24,9 @@ void run(BabbleFlags& f) {
   f.config.box = joint_box(f.ranges);
   // llvmpipe starts rasteriser threads per context; the workers already use every core.
   setenv("LP_NUM_THREADS", "0", 0);
-  const auto arm = plant::load_shipped_arm();
+  plant::ArmLoadOptions load;
+  load.with_hand = parse_on_off("--hand", f.hand);
+  const auto arm = plant::load_shipped_arm(load);
   const auto start = std::chrono::steady_clock::now();
   auto progress = [&](std::size_t done, std::size_t total) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -56,6 +60,10 @@ void add_babble_command(CLI::App& app) {
   c->add_option("--ranges", f->ranges,
                 "Joint box of the goals: paper (the paper code's ranges; they exclude its own goals) or reach "
                 "(covers the paper's goals and home: what the shipped model is trained on)")
+      ->capture_default_str();
+  c->add_option("--hand", f->hand,
+                "Draw and simulate the Franka hand on the flange: on|off (off: what the shipped model is trained on; "
+                "`maif sim --hand` must then match)")
       ->capture_default_str();
   c->add_option("--controller", f->config.controller, "Baseline that drives the arm: bpc or paif")->capture_default_str();
   c->add_option("--goal-time", f->config.goal_time_s, "A new random goal every [s]")->capture_default_str();

@@ -140,6 +140,7 @@ nets::Dataset babble(const plant::ArmDescription& arm, const BabblingConfig& cfg
                       {"supersampling", cfg.supersampling},
                       {"model", "plant::CameraConfig defaults"}};
   d.meta["urdf"] = arm.source_path;
+  d.meta["hand"] = arm.hand_attached;
   return d;
 }
 

@@ -64,6 +64,25 @@ TEST_CASE("babbling: one and two worker threads give the same dataset, and it re
   bool differ = false;
   for (int j = 0; j < 7; ++j) differ = differ || one.joints(19)[j] != one.joints(39)[j];
   CHECK(differ);
+  CHECK(one.meta.at("hand") == true);
+}
+
+TEST_CASE("babbling: the dataset records whether the hand was on the arm, and the camera sees it") {
+  maif::app::BabblingConfig c = small_run(1);
+  c.samples = 20;
+  const maif::plant::ArmDescription bare = maif::plant::load_shipped_arm({.with_hand = false});
+  const maif::nets::Dataset without = maif::app::babble(bare, c, [](std::size_t, std::size_t) {});
+  std::size_t done = 0;
+  const maif::nets::Dataset with = run(c, done);
+  CHECK(without.meta.at("hand") == false);
+  CHECK(with.meta.at("hand") == true);
+  // The first frame (10 ms after home, both arms still there): the hand adds lit pixels at the flange.
+  const auto lit = [](const maif::nets::Dataset& d) {
+    return std::count_if(d.image(0), d.image(0) + d.image_size(), [](std::uint8_t v) { return v > 0; });
+  };
+  CAPTURE(lit(without));
+  CAPTURE(lit(with));
+  CHECK(lit(with) > lit(without) + 5);
 }
 
 TEST_CASE("babbling: only a baseline controller can drive it, and bad sizes are refused") {
