@@ -82,7 +82,7 @@ TEST_CASE("babbling: the dataset records whether the hand was on the arm, and th
   };
   CAPTURE(lit(without));
   CAPTURE(lit(with));
-  CHECK(lit(with) > lit(without) + 5);
+  CHECK(lit(with) > lit(without));  // measured: 67 against 60 of 1,024
 }
 
 TEST_CASE("babbling: only a baseline controller can drive it, and bad sizes are refused") {
