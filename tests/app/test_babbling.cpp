@@ -64,16 +64,15 @@ TEST_CASE("babbling: one and two worker threads give the same dataset, and it re
   bool differ = false;
   for (int j = 0; j < 7; ++j) differ = differ || one.joints(19)[j] != one.joints(39)[j];
   CHECK(differ);
-  CHECK(one.meta.at("hand") == true);
 }
 
 TEST_CASE("babbling: the dataset records whether the hand was on the arm, and the camera sees it") {
   maif::app::BabblingConfig c = small_run(1);
   c.samples = 20;
+  const auto no_progress = [](std::size_t, std::size_t) {};
   const maif::plant::ArmDescription bare = maif::plant::load_shipped_arm({.with_hand = false});
-  const maif::nets::Dataset without = maif::app::babble(bare, c, [](std::size_t, std::size_t) {});
-  std::size_t done = 0;
-  const maif::nets::Dataset with = run(c, done);
+  const maif::nets::Dataset without = maif::app::babble(bare, c, no_progress);
+  const maif::nets::Dataset with = maif::app::babble(panda_with_hand(), c, no_progress);
   CHECK(without.meta.at("hand") == false);
   CHECK(with.meta.at("hand") == true);
   // The first frame (10 ms after home, both arms still there): the hand adds lit pixels at the flange.
