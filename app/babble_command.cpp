@@ -16,7 +16,7 @@ namespace {
 struct BabbleFlags {
   BabblingConfig config;
   std::string ranges = "reach";
-  std::string hand = "off";
+  std::string hand = model_hand() ? "on" : "off";  // the arm the compiled-in model was trained on
   std::string out_dir;
 };
 
@@ -62,8 +62,8 @@ void add_babble_command(CLI::App& app) {
                 "(covers the paper's goals and home: what the shipped model is trained on)")
       ->capture_default_str();
   c->add_option("--hand", f->hand,
-                "Draw and simulate the Franka hand on the flange: on|off (off: what the shipped model is trained on; "
-                "`maif sim --hand` must then match)")
+                "Draw and simulate the Franka hand on the flange: on|off (default: as the compiled-in model was trained; "
+                "a model trained on it expects the same `maif sim --hand`)")
       ->capture_default_str();
   c->add_option("--controller", f->config.controller, "Baseline that drives the arm: bpc or paif")->capture_default_str();
   c->add_option("--goal-time", f->config.goal_time_s, "A new random goal every [s]")->capture_default_str();

@@ -207,6 +207,11 @@ int model_camera_supersampling() {
   return m.available ? m.camera_supersampling : 1;
 }
 
+bool model_hand() {
+  const MaifModelInfo m = MaifRuntime::model();
+  return m.available && m.hand;
+}
+
 std::string maif_model_summary() {
   const MaifModelInfo m = MaifRuntime::model();
   if (!m.available) return "no trained model compiled in (data/weights/mvae128.safetensors missing at build time)";

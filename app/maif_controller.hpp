@@ -16,6 +16,9 @@ std::string maif_model_summary();  // name, architecture, SHA-256, decoder multi
 // model): the default camera of `maif sim`, `babble`, `render` and `report`, so that the frames the
 // model sees come from the camera it learnt.
 int model_camera_supersampling();
+// Whether the arm the compiled-in model was trained on carried the Franka hand (false without a
+// model): the default `--hand` of `maif sim`, `babble`, `render` and `report`, for the same reason.
+bool model_hand();
 // Throws std::invalid_argument on bad parameters.
 std::unique_ptr<LoopController> make_maif_controller(const plant::ArmDescription& arm, const ControllerOptions& o);
 

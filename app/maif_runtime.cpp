@@ -260,6 +260,7 @@ MaifModelInfo MaifRuntime::model() {
   m.image_width = Model::image_width;
   m.decoder_multiply_adds = Model::decoder_multiply_adds;
   m.camera_supersampling = Model::camera_supersampling;
+  m.hand = Model::hand;
   return m;
 }
 

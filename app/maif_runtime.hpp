@@ -24,6 +24,7 @@ struct MaifModelInfo {
   std::size_t latent_size = 0, image_size = 0, image_height = 0, image_width = 0;
   std::uint64_t decoder_multiply_adds = 0;
   int camera_supersampling = 1;  // the camera it was trained on (plant::CameraConfig::supersampling)
+  bool hand = false;             // whether the arm it was trained on carried the Franka hand
 };
 
 // One layer's parameters as the compiled-in model holds them (PyTorch layout, read-only data of the

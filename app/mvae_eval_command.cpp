@@ -56,6 +56,10 @@ void run_eval(const EvalOptions& o) {
                  "maif mvae-eval: warning: %s was rendered with camera supersampling %d, the model was trained on "
                  "%d\n",
                  o.data.c_str(), data_camera, m.camera_supersampling);
+  const bool data_hand = maif::nets::hand_attached(d);
+  if (data_hand != m.hand)
+    std::fprintf(stderr, "maif mvae-eval: warning: %s was babbled with the hand %s, the model was trained with it %s\n",
+                 o.data.c_str(), data_hand ? "on" : "off", m.hand ? "on" : "off");
   const maif::nets::EvaluationReport r = maif::nets::evaluate_model(m, d, {o.samples, o.noise_q, o.seed});
   nlohmann::json j = maif::nets::to_json(r);
   j["weights"] = o.weights;
@@ -64,6 +68,7 @@ void run_eval(const EvalOptions& o) {
   j["architecture"] = std::string(m.model.arch.name);
   j["noise_seed"] = o.seed;
   j["camera_supersampling"] = {{"data", data_camera}, {"model", m.camera_supersampling}};
+  j["hand"] = {{"data", data_hand}, {"model", m.hand}};
   maif::write_file_atomically(o.json, j.dump(2) + '\n');
   auto row = [](const char* name, const maif::nets::ReconstructionScores& s) {
     std::printf("  %-14s", name);

@@ -127,7 +127,9 @@ Eigen::VectorXd per_joint(const std::vector<double>& v, int n) {
 nlohmann::ordered_json run_job(const JobSpec& spec, const std::string& fingerprint) {
   const ControllerInfo* info = find_controller(spec.controller);
   if (!info) throw std::invalid_argument("report job " + spec.key + ": unknown controller '" + spec.controller + "'");
-  plant::ArmDescription arm = plant::load_shipped_arm();
+  plant::ArmLoadOptions load;
+  load.with_hand = model_hand();  // the arm the compiled-in model was trained on
+  plant::ArmDescription arm = plant::load_shipped_arm(load);
   for (auto& j : arm.joints) j.effort *= spec.tau_max_scale;
   const int n = arm.dof();
 

@@ -30,7 +30,7 @@ struct SimFlags {
   std::string q0 = "0,0,0,-0.0698,0,0,0";
   std::uint64_t seed = 1;
   std::string urdf;
-  std::string hand = "off";
+  std::string hand = model_hand() ? "on" : "off";  // the arm the compiled-in model was trained on
   std::string damping;
   std::string stiffness = "0";
   std::string armature = "0.1";
@@ -286,7 +286,7 @@ void add_sim_command(CLI::App& app) {
       ->capture_default_str();
   sim->add_option("--seed", flags->seed, "Seed of every random draw (sensor noise)")->capture_default_str();
   sim->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf as built into maif");
-  sim->add_option("--hand", flags->hand, "Attach the Franka hand rigidly to the flange: on|off")->capture_default_str();
+  sim->add_option("--hand", flags->hand, "Attach the Franka hand rigidly to the flange: on|off (default: as the compiled-in model was trained)")->capture_default_str();
   sim->add_option("--damping", flags->damping,
                   "Joint viscous damping [N m s/rad], one value or one per joint; default: URDF <dynamics> (1.0)");
   sim->add_option("--stiffness", flags->stiffness,

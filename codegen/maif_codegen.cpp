@@ -268,7 +268,9 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
     << "  static constexpr std::string_view dataset_sha256 = \"" << in.model.dataset_sha256 << "\";\n"
     << "  // The camera the training images came from: samples per pixel side (plant::CameraConfig::\n"
     << "  // supersampling); the frames fed to this model must come from the same camera.\n"
-    << "  static constexpr int camera_supersampling = " << in.model.camera_supersampling << ";\n\n"
+    << "  static constexpr int camera_supersampling = " << in.model.camera_supersampling << ";\n"
+    << "  // Whether the training frames' arm carried the Franka hand; the arm in the loop must match.\n"
+    << "  static constexpr bool hand = " << (in.model.hand ? "true" : "false") << ";\n\n"
     << "  static constexpr std::size_t joint_count = " << joint_count << ";\n"
     << "  static constexpr maif::kernel::Shape3 latent{" << a.latent.c << ", " << a.latent.h << ", " << a.latent.w
     << "};\n"

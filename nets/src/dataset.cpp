@@ -162,4 +162,11 @@ int camera_supersampling(const Dataset& d) {
   return s.get<int>();
 }
 
+bool hand_attached(const Dataset& d) {
+  const auto hand = d.meta.find("hand");
+  if (hand == d.meta.end()) return false;
+  if (!hand->is_boolean()) throw DatasetError("dataset: meta.json hand must be true or false, got " + hand->dump());
+  return hand->get<bool>();
+}
+
 }  // namespace maif::nets

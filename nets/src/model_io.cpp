@@ -168,6 +168,11 @@ TrainedModel read_model(const SafetensorsFile& f, const std::string& what, bool 
       throw SafetensorsError(where + "camera_supersampling must be an integer 1..8, got '" + text + "'");
     m.camera_supersampling = text[0] - '0';
   }
+  if (const auto it = f.metadata.find("hand"); it != f.metadata.end()) {
+    if (it->second != "on" && it->second != "off")
+      throw SafetensorsError(where + "hand must be 'on' or 'off', got '" + it->second + "'");
+    m.hand = it->second == "on";
+  }
   return m;
 }
 
@@ -208,6 +213,7 @@ SafetensorsFile to_safetensors(const TrainedModel& m) {
     throw SafetensorsError("save model: camera_supersampling must be 1..8, got " +
                            std::to_string(m.camera_supersampling));
   f.metadata["camera_supersampling"] = std::to_string(m.camera_supersampling);
+  f.metadata["hand"] = m.hand ? "on" : "off";
   return f;
 }
 

@@ -340,6 +340,7 @@ TrainResult train(const Dataset& data, const TrainSettings& s, const TrainCallba
                                   ", this dataset is " + data.sha256);
   }
   state.trained.camera_supersampling = camera_supersampling(data);  // the camera the model learns to see
+  state.trained.hand = hand_attached(data);                          // and the arm it sees
 
   const Vector<float> weights = pixel_weights(state.trained.normalisation);
   LossSettings loss = s.loss;  // the joint-noise augmentation in normalised units of this normalisation

@@ -93,11 +93,16 @@ TEST_CASE("--supersampling: the loop's camera averages sub-pixel samples, and sa
   // Without the flag: the camera the compiled-in model was trained on (its metadata, baked in by
   // codegen), the shipped model's being 4 x 4 samples a pixel; one sample a pixel without a model.
 #if defined(MAIF_MODEL_WEIGHTS_FILE)
-  const int trained_on = maif::nets::load_model(MAIF_MODEL_WEIGHTS_FILE).camera_supersampling;
+  const maif::nets::TrainedModel compiled_in = maif::nets::load_model(MAIF_MODEL_WEIGHTS_FILE);
+  const int trained_on = compiled_in.camera_supersampling;
+  const bool trained_with_hand = compiled_in.hand;
 #else
   const int trained_on = 1;
+  const bool trained_with_hand = false;
 #endif
   CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["supersampling"] == trained_on);
+  // Likewise the arm: with the hand if the model's frames had it.
+  CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["hand"] == trained_with_hand);
   // The same pose, other grey levels along the silhouette's edges.
   CHECK(slurp(one / "frames" / "frame_000000.png") != slurp(four / "frames" / "frame_000000.png"));
   for (const std::string command : {"sim --controller bpc --supersampling 0 --out /tmp/maif_bad_ss",

@@ -186,6 +186,21 @@ TEST_CASE("a trained model round-trips through safetensors and is checked agains
   }
   seen_finer.camera_supersampling = 0;
   CHECK_THROWS_AS(to_safetensors(seen_finer), SafetensorsError);
+
+  // The training arm's hand: written as on/off, read back; a file from before the key reads as off.
+  CHECK(f.metadata.at("hand") == "off");
+  TrainedModel with_hand = m;
+  with_hand.hand = true;
+  CHECK(to_safetensors(with_hand).metadata.at("hand") == "on");
+  CHECK(model_from_safetensors(to_safetensors(with_hand), "m", &arch).hand);
+  before_the_key.metadata.erase("hand");
+  CHECK_FALSE(model_from_safetensors(before_the_key, "m", &arch).hand);
+  for (const char* bad : {"yes", "true", "", "On"}) {
+    SafetensorsFile bad_hand = f;
+    bad_hand.metadata["hand"] = bad;
+    CAPTURE(bad);
+    CHECK(contains(message(bad_hand, &arch), "hand must be 'on' or 'off'"));
+  }
 }
 
 TEST_CASE("a checkpoint carries the optimiser state") {

@@ -215,6 +215,15 @@ TEST_CASE("fine-tuning starts from the given weights and normalisation, and reco
   finer.meta["camera"]["supersampling"] = 12;
   CHECK_THROWS_WITH_AS(train(finer, tune), "dataset: meta.json camera.supersampling must be an integer 1..8, got 12",
                        DatasetError);
+
+  // And whether its arm carried the hand (toy data: no key, i.e. the bare arm).
+  CHECK_FALSE(base.hand);
+  Dataset with_hand = toy_data();
+  with_hand.meta["hand"] = true;
+  CHECK(train(with_hand, tune).trained.hand);
+  with_hand.meta["hand"] = "on";
+  CHECK_THROWS_WITH_AS(train(with_hand, tune), "dataset: meta.json hand must be true or false, got \"on\"",
+                       DatasetError);
 }
 
 TEST_CASE("fine-tuning grows a precision-fusion model to the noise-aware fusion, with the same z at sd 0") {

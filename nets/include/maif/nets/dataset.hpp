@@ -45,6 +45,9 @@ Dataset read_dataset(const std::string& dir);
 // The camera samples per pixel side its producer recorded (meta camera.supersampling, as `maif babble`
 // writes it; 1 when absent, as in datasets from before the option); DatasetError outside 1..8.
 int camera_supersampling(const Dataset& d);
+// Whether the arm of the frames carried the Franka hand (meta hand, as `maif babble --hand` writes it;
+// false when absent, as in datasets from before the option); DatasetError if it is not a boolean.
+bool hand_attached(const Dataset& d);
 
 // The same checks on the four files' contents already in memory (read_dataset reads them and calls
 // this); `dir` names the dataset in error messages.

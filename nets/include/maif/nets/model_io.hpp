@@ -9,7 +9,8 @@
 //             image_output = "intensity" (dec_v predicts [0,1] intensities), joint_output =
 //             "normalised" (dec_q predicts (q - q_mean) / q_std), dataset_sha256, training = JSON,
 //             camera_supersampling = the training images' camera samples per pixel side, a decimal
-//             integer 1..8 (plant::CameraConfig::supersampling; absent in files from before it: 1).
+//             integer 1..8 (plant::CameraConfig::supersampling; absent in files from before it: 1),
+//             hand = "on" | "off": whether the training frames' arm carried the Franka hand (absent: off).
 // A checkpoint is the same file plus the optimiser state: "adam.m.<tensor>", "adam.v.<tensor>" and
 // metadata adam_steps, epochs_done (non-negative decimal integers) and, for a checkpoint written in the
 // middle of an epoch, batches_done (batches of epoch epochs_done already trained) and epoch_sums (JSON:
@@ -46,6 +47,8 @@ struct TrainedModel {
   // The camera the training images came from (its samples per pixel side): a controller must feed
   // the model frames of the same camera, so the model carries it (codegen bakes it in).
   int camera_supersampling = 1;
+  // Whether the arm in those images carried the Franka hand: the loop's arm must look the same.
+  bool hand = false;
 };
 
 struct Checkpoint {
