@@ -27,7 +27,7 @@ struct RenderFlags {
   int size = 128;
   int supersampling = model_camera_supersampling();
   std::string camera;
-  std::string hand = "on";
+  std::string hand = model_hand() ? "on" : "off";  // a goal image must show the arm the model learnt
   std::string urdf;
   double noise = 0.0;
   std::string occlude = "off";
@@ -109,7 +109,7 @@ void add_render_command(CLI::App& app) {
   render->add_option("--camera", flags->camera,
                      "Camera as 'ex,ey,ez,tx,ty,tz,fov': eye and target [m], vertical field of view [deg]; "
                      "default " + default_camera_text());
-  render->add_option("--hand", flags->hand, "Draw the Franka hand on the flange: on|off")->capture_default_str();
+  render->add_option("--hand", flags->hand, "Draw the Franka hand on the flange: on|off (default: as the compiled-in model was trained)")->capture_default_str();
   render->add_option("--urdf", flags->urdf, "Robot description [URDF file]; default: data/panda.urdf as built into maif");
   render->add_option("--noise", flags->noise, "Variance of additive Gaussian pixel noise (paper: 0.25)")
       ->capture_default_str();

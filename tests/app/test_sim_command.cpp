@@ -103,6 +103,15 @@ TEST_CASE("--supersampling: the loop's camera averages sub-pixel samples, and sa
   CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["supersampling"] == trained_on);
   // Likewise the arm: with the hand if the model's frames had it.
   CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["hand"] == trained_with_hand);
+  // `maif render` too: a goal image drawn without the flag shows the model's arm, not the other one.
+  const fs::path picture = maif::test::scratch_dir("maif_render_hand");
+  fs::create_directories(picture);
+  const std::string render = "render --q 1,0.5,0,-2,0,2.5,0 --size 64 --out " + picture.string();
+  REQUIRE(run_maif(render + "/default.png").exit_code == 0);
+  REQUIRE(run_maif(render + "/on.png --hand on").exit_code == 0);
+  REQUIRE(run_maif(render + "/off.png --hand off").exit_code == 0);
+  CHECK(slurp(picture / "on.png") != slurp(picture / "off.png"));
+  CHECK(slurp(picture / "default.png") == slurp(picture / (trained_with_hand ? "on.png" : "off.png")));
   // The same pose, other grey levels along the silhouette's edges.
   CHECK(slurp(one / "frames" / "frame_000000.png") != slurp(four / "frames" / "frame_000000.png"));
   for (const std::string command : {"sim --controller bpc --supersampling 0 --out /tmp/maif_bad_ss",
