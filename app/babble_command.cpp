@@ -16,7 +16,7 @@ namespace {
 struct BabbleFlags {
   BabblingConfig config;
   std::string ranges = "reach";
-  std::string hand = model_hand() ? "on" : "off";  // the arm the compiled-in model was trained on
+  std::string hand = on_off_text(model_hand());  // the arm the compiled-in model was trained on
   std::string out_dir;
 };
 

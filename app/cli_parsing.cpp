@@ -52,4 +52,6 @@ bool parse_on_off(const std::string& flag, const std::string& text) {
   throw std::invalid_argument(flag + ": expected 'on' or 'off', got '" + text + "'");
 }
 
+const char* on_off_text(bool on) { return on ? "on" : "off"; }
+
 }  // namespace maif::app

@@ -13,5 +13,7 @@ Eigen::VectorXd parse_vector(const std::string& flag, const std::string& text, i
 Eigen::VectorXd parse_per_joint(const std::string& flag, const std::string& text, int dof, double lower_bound);
 
 bool parse_on_off(const std::string& flag, const std::string& text);
+// The text parse_on_off reads back: "on" or "off" (flag defaults, messages).
+const char* on_off_text(bool on);
 
 }  // namespace maif::app

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "cli_parsing.hpp"
 #include "maif/atomic_file.hpp"
 #include "maif/nets/dataset.hpp"
 #include "maif/nets/evaluation.hpp"
@@ -59,7 +60,7 @@ void run_eval(const EvalOptions& o) {
   const bool data_hand = maif::nets::hand_attached(d);
   if (data_hand != m.hand)
     std::fprintf(stderr, "maif mvae-eval: warning: %s was babbled with the hand %s, the model was trained with it %s\n",
-                 o.data.c_str(), data_hand ? "on" : "off", m.hand ? "on" : "off");
+                 o.data.c_str(), on_off_text(data_hand), on_off_text(m.hand));
   const maif::nets::EvaluationReport r = maif::nets::evaluate_model(m, d, {o.samples, o.noise_q, o.seed});
   nlohmann::json j = maif::nets::to_json(r);
   j["weights"] = o.weights;

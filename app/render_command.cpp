@@ -27,7 +27,7 @@ struct RenderFlags {
   int size = 128;
   int supersampling = model_camera_supersampling();
   std::string camera;
-  std::string hand = model_hand() ? "on" : "off";  // a goal image must show the arm the model learnt
+  std::string hand = on_off_text(model_hand());  // a goal image must show the arm the model learnt
   std::string urdf;
   double noise = 0.0;
   std::string occlude = "off";

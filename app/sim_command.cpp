@@ -30,7 +30,7 @@ struct SimFlags {
   std::string q0 = "0,0,0,-0.0698,0,0,0";
   std::uint64_t seed = 1;
   std::string urdf;
-  std::string hand = model_hand() ? "on" : "off";  // the arm the compiled-in model was trained on
+  std::string hand = on_off_text(model_hand());  // the arm the compiled-in model was trained on
   std::string damping;
   std::string stiffness = "0";
   std::string armature = "0.1";

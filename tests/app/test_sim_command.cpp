@@ -100,9 +100,10 @@ TEST_CASE("--supersampling: the loop's camera averages sub-pixel samples, and sa
   const int trained_on = 1;
   const bool trained_with_hand = false;
 #endif
-  CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["supersampling"] == trained_on);
+  const auto default_config = nlohmann::json::parse(slurp(model_default / "summary.json"))["config"];
+  CHECK(default_config["supersampling"] == trained_on);
   // Likewise the arm: with the hand if the model's frames had it.
-  CHECK(nlohmann::json::parse(slurp(model_default / "summary.json"))["config"]["hand"] == trained_with_hand);
+  CHECK(default_config["hand"] == trained_with_hand);
   // `maif render` too: a goal image drawn without the flag shows the model's arm, not the other one.
   const fs::path picture = maif::test::scratch_dir("maif_render_hand");
   fs::create_directories(picture);

@@ -5,9 +5,12 @@
 # no generated model. Built with the real-time flags
 # (maif_kernel_fast: -O3 -march=MAIF_KERNEL_MARCH), so that the vector path maif-bench times is the one
 # tested here; maif_model_tests below runs the same kernel built with the default flags.
-maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_model_contract.cpp
+maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_decoder_workspace.cpp test_model_contract.cpp
   LIBS maif_kernel_fast maif_nets_architecture
   LABELS sanitize FILE_BY_FILE)
+# Its bit-for-bit comparison of two call sites of the same activation derivative (1 - y^2 of tanh_relu)
+# needs both to round alike: no contraction into a fused multiply-add in one and not the other.
+set_source_files_properties(test_decoder_workspace.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # The kernel with both generated models side by side, against the trainer's layers; the no-exceptions build.
 add_library(maif_no_exceptions_maif STATIC no_exceptions_maif.cpp)

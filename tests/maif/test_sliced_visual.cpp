@@ -208,6 +208,93 @@ TEST_CASE("a non-finite image abandons the sequence with a fault; the next frame
   CHECK(updates == 1);
 }
 
+// The sequence's stages overwrite the buffers that earlier stages read (decoder.hpp's ping-pong
+// schedule), so a slice cannot run twice: a step refused for bad sensors runs none, and a step that
+// faults after its slice ran keeps the slice's progress. Either way the frame's dz is the undisturbed
+// twin's, bit for bit (it depends only on the snapshot z and the images).
+TEST_CASE("a fault step mid-sequence: refused input runs no slice, a later fault keeps the slice's progress") {
+  constexpr int period = 10, slices = 5;
+  auto twin = std::make_unique<Rig<DecoderPath::fast>>(parameters(period, slices));
+  std::array<float, kLatent> dz_twin{};
+  int twin_update_step = -1;
+  {
+    auto copy = std::make_unique<Rig<DecoderPath::fast>>(parameters(period, slices));
+    for (int k = 0; k < period; ++k) {
+      const auto out = copy->step();
+      REQUIRE_FALSE(out.status.fault());
+      if (out.visual_updated) {
+        dz_twin = copy->ws.dz_visual;
+        twin_update_step = k;
+      }
+    }
+  }
+  REQUIRE(twin_update_step == slices - 1);
+  REQUIRE(max_abs(dz_twin) > 0.0f);
+
+  SUBCASE("NaN sensors on slice 2: no work that step, the frame completes one step later") {
+    int update_step = -1;
+    for (int k = 0; k < period; ++k) {
+      CAPTURE(k);
+      if (k == 2) {
+        const auto before = twin->state.visual_sequence;
+        auto bad = twin->sensors;
+        bad.q[3] = std::numeric_limits<float>::quiet_NaN();
+        const auto out = twin->maif.step(twin->state, twin->ws, bad, twin->image.data(), twin->goal);
+        CHECK(out.status.fault());
+        CHECK(out.visual_work == 0);
+        CHECK(twin->state.visual_sequence.cursor.work_done == before.cursor.work_done);
+        continue;
+      }
+      const auto out = twin->step();
+      REQUIRE_FALSE(out.status.fault());
+      if (out.visual_updated) update_step = k;
+    }
+    CHECK(update_step == slices);  // the refused step ran no slice
+    CHECK(std::memcmp(twin->ws.dz_visual.data(), dz_twin.data(), sizeof dz_twin) == 0);
+  }
+  SUBCASE("a non-finite update on slice 2 (a goal so far that F overflows): the slice's work is kept") {
+    int update_step = -1;
+    for (int k = 0; k < period; ++k) {
+      CAPTURE(k);
+      if (k == 2) {
+        const auto before = twin->state;
+        auto far = twin->goal;
+        far.q[1] = 1e30f;  // finite, so the step runs; its F (e_mu^2) overflows after the slice
+        const auto out = twin->maif.step(twin->state, twin->ws, twin->sensors, twin->image.data(), far);
+        CHECK(out.status.fault());
+        CHECK(out.visual_work > 0);
+        CHECK(twin->state.visual_sequence.cursor.work_done == before.visual_sequence.cursor.work_done + out.visual_work);
+        CHECK(twin->state.z == before.z);  // nothing else committed
+        CHECK(twin->state.step_count == before.step_count);
+        continue;
+      }
+      const auto out = twin->step();
+      REQUIRE_FALSE(out.status.fault());
+      if (out.visual_updated) update_step = k;
+    }
+    CHECK(update_step == slices - 1);  // the fault step's slice counted
+    CHECK(std::memcmp(twin->ws.dz_visual.data(), dz_twin.data(), sizeof dz_twin) == 0);
+  }
+  SUBCASE("the same fault on the last slice drops that frame's dz; the next frame's runs") {
+    int updates = 0;
+    for (int k = 0; k < 2 * period; ++k) {
+      CAPTURE(k);
+      if (k == slices - 1) {
+        auto far = twin->goal;
+        far.q[1] = 1e30f;
+        const auto out = twin->maif.step(twin->state, twin->ws, twin->sensors, twin->image.data(), far);
+        CHECK(out.status.fault());  // (visual_updated: the decoder ran, as on an unsliced fault step)
+        CHECK_FALSE(twin->state.visual_sequence.active);
+        continue;
+      }
+      const auto out = twin->step();
+      REQUIRE_FALSE(out.status.fault());
+      updates += out.visual_updated ? 1 : 0;
+    }
+    CHECK(updates == 1);  // the second frame's
+  }
+}
+
 TEST_CASE("visual_slices: bad values are refused with a reason; 1 is the unsliced pathway") {
   CHECK(parameters_error(parameters(10, 1)) == nullptr);
   CHECK(parameters_error(parameters(10, 10)) == nullptr);

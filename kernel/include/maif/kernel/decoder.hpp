@@ -3,11 +3,25 @@
 // Model::proprio_decoder) run forward and backward (input-VJP) over a caller-owned workspace of
 // compile-time size. No heap, no exceptions; shapes checked at compile time.
 //
-//   DecoderWorkspace<T, Layers> ws;               // every layer's output + cotangent buffers
+//   DecoderWorkspace<T, Layers> ws;               // the output, two ping-pong buffers, ReLU bits
 //   decoder_forward<Path>(z, ws);                 // ws.output() = g(z)
 //   T* dy = ws.output_cotangent();                // write dL/dg here (output_size values), then
-//   decoder_vjp<Path>(ws, dz);                    // dz = J_g(z)^T dy (overwrites the cotangents)
-// The VJP uses the activations stored by the last forward pass, which must have been at the same z.
+//   decoder_vjp<Path>(ws, dz);                    // dz = J_g(z)^T dy (overwrites the buffers)
+// The VJP uses what the last forward pass kept, which must have been at the same z; it may run
+// again with another cotangent (ws.output() and the kept activations are not overwritten).
+//
+// Memory: the input-VJP needs of the forward pass only act'(y) of each layer, which for ReLU is the
+// bit y > 0. So the forward pass writes layer i's output into buffer i mod 2 (except the last layer's,
+// which has its own array: it is the prediction the caller reads, also after the VJP), keeps one bit
+// per ReLU output (the value itself for sigmoid and tanh_relu layers, nothing for identity), and the
+// VJP runs back through the same two buffers: layer i's output cotangent is in buffer i mod 2, its
+// act' comes from the kept bits (or values, or the output), and its input cotangent is written into
+// the other buffer, over layer i - 1's output, which is no longer needed. Buffer b holds the largest
+// output of the layers of parity b (the last layer's counted: its cotangent goes there). mvae128's
+// visual decoder: 64 + 128 KB of buffers, a 64 KB output and 7.4 KB of bits, where keeping every
+// layer's output and two cotangent buffers took 552 KB. The same schedule as the integer decoders'
+// (quantized_decoder.hpp), and the same values: the forward outputs are the ones a kept-everything
+// workspace holds, and act' from a bit is act' from y (y > 0 either way), so the bits are unchanged.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -67,18 +81,138 @@ struct DecoderShape {
   static_assert(chained, "each layer's input must be the previous layer's output");
 };
 
+// Where each layer's output goes and what the VJP keeps of it (header comment).
+template <class Layers>
+struct DecoderSchedule {
+  using Shape = DecoderShape<Layers>;
+  static constexpr std::size_t count = Shape::count, last = Shape::count - 1;
+  static constexpr std::size_t buffer_of(std::size_t layer) { return layer % 2; }
+  static constexpr std::array<std::size_t, 2> buffer_size = [] {
+    std::array<std::size_t, 2> b{1, 1};
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((b[I % 2] = Shape::template layer<I>::desc.out.size() > b[I % 2] ? Shape::template layer<I>::desc.out.size()
+                                                                           : b[I % 2]),
+       ...);
+    }(std::make_index_sequence<count>{});
+    return b;
+  }();
+  template <std::size_t I>
+  static constexpr Activation activation = Shape::template layer<I>::desc.activation;
+  // Layer I < last keeps one bit per output (ReLU) or its values (sigmoid, tanh_relu: act' needs y);
+  // identity layers keep nothing; the last layer's act' reads the output array.
+  template <std::size_t I>
+  static constexpr bool keeps_bits = I < last && activation<I> == Activation::relu;
+  template <std::size_t I>
+  static constexpr bool keeps_values =
+      I < last && (activation<I> == Activation::sigmoid || activation<I> == Activation::tanh_relu);
+  // bits_offset[i]: layer i's first 32-bit word of bits; kept_offset[i]: its first kept value.
+  static constexpr std::array<std::size_t, count + 1> bits_offset = [] {
+    std::array<std::size_t, count + 1> o{};
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((o[I + 1] = o[I] + (keeps_bits<I> ? (Shape::template layer<I>::desc.out.size() + 31) / 32 : 0)), ...);
+    }(std::make_index_sequence<count>{});
+    return o;
+  }();
+  static constexpr std::array<std::size_t, count + 1> kept_offset = [] {
+    std::array<std::size_t, count + 1> o{};
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((o[I + 1] = o[I] + (keeps_values<I> ? Shape::template layer<I>::desc.out.size() : 0)), ...);
+    }(std::make_index_sequence<count>{});
+    return o;
+  }();
+};
+
 template <class T, class Layers>
 struct DecoderWorkspace {
   using Shape = DecoderShape<Layers>;
-  std::array<T, Shape::values_offset[Shape::count]> values{};  // every layer's output, in order
-  std::array<T, Shape::max_activation> cotangent_a{}, cotangent_b{};
+  using Schedule = DecoderSchedule<Layers>;
+  std::array<T, Shape::output_size> output_values{};  // g(z), the last layer's output
+  std::array<T, Schedule::buffer_size[0]> buffer0{};  // layer outputs and cotangents of even layers
+  std::array<T, Schedule::buffer_size[1]> buffer1{};  // ... of odd layers
+  std::array<std::uint32_t, Schedule::bits_offset[Shape::count] + 1> relu_bits{};  // y > 0 per ReLU output
+  std::array<T, Schedule::kept_offset[Shape::count] + 1> kept_values{};  // sigmoid / tanh_relu outputs
   std::array<T, Shape::max_scratch> scratch{};  // the fast path's zero-padded copies
 
-  const T* output() const { return values.data() + Shape::values_offset[Shape::count - 1]; }
-  T* output_cotangent() { return cotangent_a.data(); }  // where the VJP reads dL/d(output)
+  const T* output() const { return output_values.data(); }
+  T* output_cotangent() { return buffer(Schedule::buffer_of(Schedule::last)); }  // where the VJP reads dL/d(output)
+  T* buffer(std::size_t b) { return b == 0 ? buffer0.data() : buffer1.data(); }
+  const T* buffer(std::size_t b) const { return b == 0 ? buffer0.data() : buffer1.data(); }
+  // Where layer I's output goes and where its input comes from (z for layer 0: nullptr here).
+  template <std::size_t I>
+  T* layer_output() {
+    if constexpr (I == Schedule::last) {
+      return output_values.data();
+    } else {
+      return buffer(Schedule::buffer_of(I));
+    }
+  }
+  template <std::size_t I>
+  const T* layer_input(const T* z) const {
+    if constexpr (I == 0) {
+      return z;
+    } else {
+      return buffer(Schedule::buffer_of(I - 1));
+    }
+  }
 };
 
 namespace decoder_detail {
+
+inline void set_bit(std::uint32_t* bits, std::size_t i, bool value) {
+  const std::uint32_t mask = std::uint32_t(1) << (i % 32);
+  bits[i / 32] = value ? bits[i / 32] | mask : bits[i / 32] & ~mask;
+}
+inline bool get_bit(const std::uint32_t* bits, std::size_t i) { return (bits[i / 32] >> (i % 32)) & 1u; }
+
+// Keeps what layer I's VJP needs of its outputs y[begin, end) (its bits or values; nothing otherwise).
+template <class T, class Layers, std::size_t I>
+void keep_activation(DecoderWorkspace<T, Layers>& ws, const T* y, std::size_t begin, std::size_t end) {
+  using Schedule = DecoderSchedule<Layers>;
+  if constexpr (Schedule::template keeps_bits<I>) {
+    std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
+    for (std::size_t i = begin; i < end; ++i) set_bit(bits, i, y[i] > T(0));
+  } else if constexpr (Schedule::template keeps_values<I>) {
+    T* kept = ws.kept_values.data() + Schedule::kept_offset[I];
+    for (std::size_t i = begin; i < end; ++i) kept[i] = y[i];
+  } else {
+    (void)ws, (void)y, (void)begin, (void)end;
+  }
+}
+
+// The whole layer's bits, a word at a time (the unsliced forward pass).
+template <class T, class Layers, std::size_t I>
+void keep_layer_activation(DecoderWorkspace<T, Layers>& ws, const T* y) {
+  using Schedule = DecoderSchedule<Layers>;
+  constexpr std::size_t n = DecoderShape<Layers>::template layer<I>::desc.out.size();
+  if constexpr (Schedule::template keeps_bits<I>) {
+    std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
+    for (std::size_t w = 0; w < (n + 31) / 32; ++w) {
+      std::uint32_t word = 0;
+      const std::size_t end = (w + 1) * 32 < n ? 32 : n - w * 32;
+      for (std::size_t b = 0; b < end; ++b) word |= std::uint32_t(y[w * 32 + b] > T(0)) << b;
+      bits[w] = word;
+    }
+  } else {
+    keep_activation<T, Layers, I>(ws, y, 0, n);
+  }
+}
+
+// act' of layer I applied to value `index` of its output cotangent, from what the forward pass kept.
+template <class T, class Layers, std::size_t I>
+T kept_activation_vjp(const DecoderWorkspace<T, Layers>& ws, std::size_t index, T dy) {
+  using Schedule = DecoderSchedule<Layers>;
+  if constexpr (I == Schedule::last) {
+    return activation_vjp<Schedule::template activation<I>>(ws.output_values[index], dy);
+  } else if constexpr (Schedule::template keeps_bits<I>) {
+    return get_bit(ws.relu_bits.data() + Schedule::bits_offset[I], index) ? dy : T(0);
+  } else if constexpr (Schedule::template keeps_values<I>) {
+    return activation_vjp<Schedule::template activation<I>>(ws.kept_values[Schedule::kept_offset[I] + index], dy);
+  } else {
+    static_assert(Schedule::template activation<I> == Activation::identity, "unkept activation");
+    (void)ws, (void)index;
+    return dy;
+  }
+}
 
 template <DecoderPath P, class T, class L>
 void forward_layer(const T* x, T* y, T* scratch) {
@@ -91,26 +225,29 @@ void forward_layer(const T* x, T* y, T* scratch) {
 }
 
 template <DecoderPath P, class T, class L>
-void vjp_layer(const T* y, T* dy, T* dx, T* scratch) {
+void input_vjp_layer(const T* d, T* dx, T* scratch) {
   if constexpr (P == DecoderPath::reference) {
     (void)scratch;
-    layer_vjp_reference<T, L>(y, dy, dx);
+    layer_input_vjp_reference<T, L>(d, dx);
   } else {
-    layer_vjp_fast<T, L>(y, dy, dx, scratch);
+    layer_input_vjp_fast<T, L>(d, dx, scratch);
   }
 }
 
-// Layers I = count-1 down to 0; the cotangent ping-pongs between a and b, the last one into dz.
+// Layers I = count-1 down to 0: layer I's cotangent (buffer I mod 2) times act', then its input
+// cotangent into the other buffer, or into dz for layer 0.
 template <DecoderPath P, class T, class Layers, std::size_t I>
-void vjp_from(DecoderWorkspace<T, Layers>& ws, T* dy, T* other, T* dz) {
-  using Shape = DecoderShape<Layers>;
-  using L = typename Shape::template layer<I>;
-  const T* y = ws.values.data() + Shape::values_offset[I];
+void vjp_from(DecoderWorkspace<T, Layers>& ws, T* dz) {
+  using Schedule = DecoderSchedule<Layers>;
+  using L = typename DecoderShape<Layers>::template layer<I>;
+  T* dy = ws.buffer(Schedule::buffer_of(I));
+  if constexpr (Schedule::template activation<I> != Activation::identity)
+    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = kept_activation_vjp<T, Layers, I>(ws, o, dy[o]);
   if constexpr (I == 0) {
-    vjp_layer<P, T, L>(y, dy, dz, ws.scratch.data());
+    input_vjp_layer<P, T, L>(dy, dz, ws.scratch.data());
   } else {
-    vjp_layer<P, T, L>(y, dy, other, ws.scratch.data());
-    vjp_from<P, T, Layers, I - 1>(ws, other, dy, dz);
+    input_vjp_layer<P, T, L>(dy, ws.buffer(Schedule::buffer_of(I - 1)), ws.scratch.data());
+    vjp_from<P, T, Layers, I - 1>(ws, dz);
   }
 }
 
@@ -120,19 +257,22 @@ template <DecoderPath P, class T, class Layers>
 void decoder_forward(const T* z, DecoderWorkspace<T, Layers>& ws) {
   using Shape = DecoderShape<Layers>;
   [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (decoder_detail::forward_layer<P, T, typename Shape::template layer<I>>(
-         I == 0 ? z : ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0],
-         ws.values.data() + Shape::values_offset[I], ws.scratch.data()),
-     ...);
+    (
+        [&] {
+          T* y = ws.template layer_output<I>();
+          decoder_detail::forward_layer<P, T, typename Shape::template layer<I>>(ws.template layer_input<I>(z), y,
+                                                                                ws.scratch.data());
+          decoder_detail::keep_layer_activation<T, Layers, I>(ws, y);
+        }(),
+        ...);
   }(std::make_index_sequence<Shape::count>{});
 }
 
 // dz = J(z)^T (the cotangent in ws.output_cotangent()), at the z of the last decoder_forward (whose
-// stored activations it uses). Overwrites the cotangent buffers.
+// kept activations it uses). Overwrites the two buffers.
 template <DecoderPath P, class T, class Layers>
 void decoder_vjp(DecoderWorkspace<T, Layers>& ws, T* dz) {
-  decoder_detail::vjp_from<P, T, Layers, DecoderShape<Layers>::count - 1>(ws, ws.cotangent_a.data(),
-                                                                          ws.cotangent_b.data(), dz);
+  decoder_detail::vjp_from<P, T, Layers, DecoderShape<Layers>::count - 1>(ws, dz);
 }
 
 }  // namespace maif::kernel

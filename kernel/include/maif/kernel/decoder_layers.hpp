@@ -15,7 +15,9 @@
 //
 //   forward:  y = act(W x + b)
 //   vjp:      given y (the forward output) and the output cotangent dy, overwrites dy with the
-//             pre-activation cotangent d = act'(y) * dy and writes dx = W^T d.
+//             pre-activation cotangent d = act'(y) * dy and writes dx = W^T d; in two halves,
+//             layer_activation_vjp (d from y and dy) and layer_input_vjp_* (dx from d), so that a
+//             caller that keeps less than y (decoder.hpp keeps one bit per ReLU output) forms d itself.
 // Every activation's derivative is a function of its output y, so no pre-activation is stored.
 //
 // Two implementations of the same arithmetic, selected by DecoderPath:
@@ -366,17 +368,23 @@ void layer_forward_reference(const T* x, T* y) {
   }
 }
 
+// dy := act'(y) dy in place, act' expressed through the layer's output y (the first half of a VJP).
 template <class T, class L>
-void layer_vjp_reference(const T* y, T* dy, T* dx) {
-  decoder_detail::check_layer<L>();
+void layer_activation_vjp(const T* y, T* dy) {
   constexpr auto A = L::desc.activation;
   constexpr std::size_t out_size = L::desc.out.size();
   for (std::size_t o = 0; o < out_size; ++o) dy[o] = decoder_detail::activation_vjp<A>(y[o], dy[o]);
+}
+
+// dx = W^T d for the pre-activation cotangent d (act' already applied: the second half of a VJP).
+template <class T, class L>
+void layer_input_vjp_reference(const T* d, T* dx) {
+  decoder_detail::check_layer<L>();
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     for (std::size_t i = 0; i < in; ++i) {
       T acc = T(0);
-      for (std::size_t o = 0; o < out; ++o) acc += T(L::weight[o * in + i]) * dy[o];
+      for (std::size_t o = 0; o < out; ++o) acc += T(L::weight[o * in + i]) * d[o];
       dx[i] = acc;
     }
   } else {
@@ -395,12 +403,18 @@ void layer_vjp_reference(const T* y, T* dy, T* dx) {
                 const int ox = ix * G::s - G::p + kx;
                 if (ox < 0 || ox >= G::ow) continue;
                 acc += T(L::weight[G::w_index(ci, co, ky, kx)]) *
-                       dy[(static_cast<std::size_t>(co) * G::oh + oy) * G::ow + ox];
+                       d[(static_cast<std::size_t>(co) * G::oh + oy) * G::ow + ox];
               }
             }
           dx[(static_cast<std::size_t>(ci) * G::ih + iy) * G::iw + ix] = acc;
         }
   }
+}
+
+template <class T, class L>
+void layer_vjp_reference(const T* y, T* dy, T* dx) {
+  layer_activation_vjp<T, L>(y, dy);
+  layer_input_vjp_reference<T, L>(dy, dx);
 }
 
 // ---------------------------------------------------------------- fast path
@@ -460,17 +474,14 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
 }
 
 template <class T, class L>
-void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
+void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
   decoder_detail::check_packed_layer<L>();
-  constexpr auto A = L::desc.activation;
-  constexpr std::size_t out_size = L::desc.out.size();
-  for (std::size_t o = 0; o < out_size; ++o) dy[o] = decoder_detail::activation_vjp<A>(y[o], dy[o]);
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     (void)scratch;
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
     if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
-      decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), dy, dx);
+      decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), d, dx);
       return;
     }
 #endif
@@ -483,7 +494,7 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     for (std::size_t o = 0; o < whole_rows; o += rows) {
       const float* w0 = &L::weight[o * in];
       const float *w1 = w0 + in, *w2 = w1 + in, *w3 = w2 + in;
-      const T d0 = dy[o], d1 = dy[o + 1], d2 = dy[o + 2], d3 = dy[o + 3];
+      const T d0 = d[o], d1 = d[o + 1], d2 = d[o + 2], d3 = d[o + 3];
       for (std::size_t i = 0; i < in; ++i) {
         T acc = dx[i];
         acc += T(w0[i]) * d0;
@@ -495,8 +506,8 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
     }
     for (std::size_t o = whole_rows; o < out; ++o) {
       const float* w = &L::weight[o * in];
-      const T d = dy[o];
-      for (std::size_t i = 0; i < in; ++i) dx[i] += T(w[i]) * d;
+      const T d_o = d[o];
+      for (std::size_t i = 0; i < in; ++i) dx[i] += T(w[i]) * d_o;
     }
   } else {
     // dx[ci][iy][ix] = sum_{phase, co, tap} W d[co][s a + py][s b + px] with (a, b) the phase
@@ -517,7 +528,7 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
         for (int t = 0; t < P::taps; ++t) back[f][t] = -ph.shift[t];
         for (int co = 0; co < G::co; ++co)
           for (int a = 0; a < ph.rows; ++a) {
-            const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
+            const T* src = d + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
             T* dst = planes + f * phase_stride + static_cast<std::size_t>(co) * P::vjp_ds + P::vjp_front + a * P::Wp;
             for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
           }
@@ -551,7 +562,7 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
               for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
             for (int co = 0; co < G::co; ++co)
               for (int a = 0; a < ph.rows; ++a) {
-                const T* src = dy + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
+                const T* src = d + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
                 T* dst = planes + static_cast<std::size_t>(co) * P::vjp_ds + P::vjp_front + a * P::Wp;
                 for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
               }
@@ -570,6 +581,12 @@ void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
         for (int ix = 0; ix < G::iw; ++ix) dst[ix] = src[ix];
       }
   }
+}
+
+template <class T, class L>
+void layer_vjp_fast(const T* y, T* dy, T* dx, T* scratch) {
+  layer_activation_vjp<T, L>(y, dy);
+  layer_input_vjp_fast<T, L>(dy, dx, scratch);
 }
 
 }  // namespace maif::kernel

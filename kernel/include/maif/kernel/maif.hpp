@@ -71,7 +71,12 @@
 // until the step that reports visual_updated (they are read in the pixel stage, in the sequence's
 // middle steps): a double-buffered camera whose frames come at most every visual_period steps
 // satisfies it. Images passed on the other steps are not read. A non-finite pixel sum abandons the
-// sequence (that step holds the torque and reports a fault, as an unsliced bad image does).
+// sequence (that step holds the torque and reports a fault, as an unsliced bad image does). A step
+// that faults for another reason after its slice ran (a non-finite update, a torque fault) commits
+// nothing else but keeps the sequence's progress: the slice's work depends only on z_s and the
+// images, and the sequence cannot run a slice twice (its stages overwrite the buffers that the
+// stages before read, sliced_decoder.hpp); if it was the last slice, that frame's image dz is
+// dropped. A step refused for bad sensors or goal runs no slice.
 // visual_period >= visual_slices (one frame's work ends before the next frame's starts); k_a_v must be
 // 0 (the visual action needs the joint decoder's Jacobian at z_s: not sliced). warm_up() runs unsliced
 // (start-up, not real time) and abandons a sequence in flight, as reset() does. While a sequence's
@@ -99,9 +104,9 @@
 //   static MaifState<float, M> state;  static MaifWorkspace<float, M> ws;   // caller-owned, no heap
 //   maif.reset(state, z0, first_sensors);  maif.warm_up(state, ws, first_sensors, first_image, 300);
 //   every dt: auto out = maif.step(state, ws, sensors, image_or_null, MaifGoal<float, 7>{q_d, I_d});
-// The controller object is small (gains and limits); the workspace holds every decoder activation
-// and is large (~0.1-0.5 MB), so keep it static or inside a heap-allocated owner, not on a small
-// stack. The C interface (maif/maif.h) places all three in one caller-provided block.
+// The controller object is small (gains and limits); the workspace holds the decoders' ping-pong
+// buffers, outputs and ReLU bits (decoder.hpp) and is large (mvae128: 0.4 MB), so keep it static or
+// inside a heap-allocated owner, not on a small stack. The C interface (maif/maif.h) places all three in one caller-provided block.
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -461,11 +466,15 @@ class Maif {
     if (!finite || !all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) ||
         !all_finite(action) || !all_finite(energy) || !all_finite(visual_error)) {
       out.status = safety_.hold_after_bad_command(state.safety, out.torque);
+      state.visual_sequence = sequence;  // a fault step keeps the slice's progress (header comment)
       return out;
     }
     if (act) {
       out.status = safety_.limit(state.safety, action, out.torque);
-      if (out.status.fault()) return out;
+      if (out.status.fault()) {
+        state.visual_sequence = sequence;
+        return out;
+      }
     } else {
       out.torque = state.safety.last_torque;
     }

@@ -30,11 +30,12 @@
 // tap lists (ConvTGather).
 //
 // State: a SlicedDecoderCursor (where the sequence is and the work done so far; a few words, the
-// caller keeps it with its other state) and the DecoderWorkspace (values and cotangents). The input z
-// is read during stage 0 only, the workspace's layer outputs from the stage that writes them until
-// the VJP of the next layer has run; a unit overwrites only its own value, so re-running units from
-// an older cursor (a step that is not committed) gives the same results. No heap; 32-bit counters
-// (the total work must be < 2^32, checked at compile time).
+// caller keeps it with its other state) and the DecoderWorkspace (its two ping-pong buffers, the
+// output and the kept ReLU bits, decoder.hpp: the same schedule as the unsliced passes). The input z
+// is read during stage 0 only. A stage overwrites the buffer that the stage two before it read, so
+// the sequence runs forward only: the caller keeps the cursor of every run (re-running units from an
+// older cursor of another stage would read overwritten values; MAIF keeps the cursor on a fault step
+// too). No heap; 32-bit counters (the total work must be < 2^32, checked at compile time).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -391,27 +392,31 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
     ++cursor.stage;
     cursor.element = 0;
   };
-  // The cotangent buffers alternate: the pixel stage writes a, VJP stage m reads buffer m % 2 and writes
-  // the other.
-  T* const buffers[2] = {ws.cotangent_a.data(), ws.cotangent_b.data()};
+  using Schedule = DecoderSchedule<Layers>;
   while (cursor.stage < Plan::done_stage && more()) {
     const std::uint32_t stage = cursor.stage;
     if (stage < L) {
       [&]<std::size_t... I>(std::index_sequence<I...>) {
         ((stage == I ? [&] {
           using Layer = typename Shape::template layer<I>;
-          const T* x = I == 0 ? z : ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0];
-          T* y = ws.values.data() + Shape::values_offset[I];
+          const T* x = ws.template layer_input<I>(z);
+          T* y = ws.template layer_output<I>();
           constexpr std::uint32_t n = sliced_detail::forward_units<Layer>();
-          while (cursor.element < n && more())
-            cursor.work_done += sliced_detail::forward_unit<T, Layer>(x, y, cursor.element++);
+          // A unit's values: one (fully connected) or one output row (transposed convolution).
+          constexpr std::size_t unit_values =
+              Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
+          while (cursor.element < n && more()) {
+            const std::uint32_t e = cursor.element++;
+            cursor.work_done += sliced_detail::forward_unit<T, Layer>(x, y, e);
+            decoder_detail::keep_activation<T, Layers, I>(ws, y, e * unit_values, (e + 1) * unit_values);
+          }
           if (cursor.element == n) next_stage();
         }() : void()), ...);
       }(std::make_index_sequence<Shape::count>{});
     } else if (stage == L) {
       using Last = typename Shape::template layer<Shape::count - 1>;
       const T* g = ws.output();
-      T* d = buffers[0];
+      T* d = ws.output_cotangent();
       constexpr std::uint32_t n = static_cast<std::uint32_t>(Shape::output_size);
       while (cursor.element < n && more()) {
         const std::uint32_t p = cursor.element++;
@@ -424,18 +429,16 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
       [&]<std::size_t... I>(std::index_sequence<I...>) {
         ((m == L - 1 - I ? [&] {
           using Layer = typename Shape::template layer<I>;
-          const T* d = buffers[m % 2];
-          T* dx = I == 0 ? dz : buffers[1 - m % 2];
-          const T* y_in = ws.values.data() + Shape::values_offset[I > 0 ? I - 1 : 0];
+          const T* d = ws.buffer(Schedule::buffer_of(I));
+          T* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
           constexpr std::uint32_t n = sliced_detail::vjp_units<Layer>();
-          const auto post = [y_in](std::size_t index, T v) {
+          const auto post = [&ws](std::size_t index, T v) {
             if constexpr (I == 0) {
-              (void)y_in;
+              (void)ws;
               (void)index;
               return v;
             } else {
-              using Previous = typename Shape::template layer<(I > 0 ? I - 1 : 0)>;
-              return decoder_detail::activation_vjp<Previous::desc.activation>(y_in[index], v);
+              return decoder_detail::kept_activation_vjp<T, Layers, (I > 0 ? I - 1 : 0)>(ws, index, v);
             }
           };
           while (cursor.element < n && more())
