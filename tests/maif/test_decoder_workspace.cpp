@@ -144,14 +144,38 @@ TEST_CASE("decoder workspace: what it holds is the schedule's, not every layer's
   CHECK(S::buffer_size[0] == L2::desc.out.size());     // layers 0 and 2: 588 > 48
   CHECK(S::buffer_size[1] == L1::desc.out.size());     // layers 1 and 3: 98 > 35
   CHECK(S::kept_offset[S::count] == 48 + 98);          // the sigmoid and tanh_relu layers' values
-  CHECK(S::bits_offset[S::count] == (588 + 31) / 32);  // one bit per ReLU output
+  CHECK(S::bits_offset[S::count] == 32);  // one bit per ReLU output, in whole blocks of 512 (16 words)
   auto ws = std::make_unique<DecoderWorkspace<float, Mixed>>();
   CHECK(ws->output_values.size() == 35);
   CHECK(ws->output_cotangent() == ws->buffer1.data());  // the last layer is odd
   // The relu-only decoder keeps bits and nothing else; the sum of its outputs is what the old layout held.
   using R = DecoderSchedule<ReluOnly>;
   CHECK(R::kept_offset[R::count] == 0);
-  CHECK(R::bits_offset[R::count] == (36 + 31) / 32 + (108 + 31) / 32);
+  CHECK(R::bits_offset[R::count] == 16 + 16);
   CHECK(R::buffer_size[0] == 144);  // R0's 36 and R2's 144 (its cotangent)
   CHECK(R::buffer_size[1] == 108);
+}
+
+TEST_CASE("decoder workspace: the ReLU bits' whole-layer loops and the sliced units' per-value access agree") {
+  // 1500 values: two whole 512-value blocks and a tail; signs from a seeded draw, some exact zeros.
+  constexpr std::size_t n = 1500;
+  std::vector<float> y(n);
+  for (std::size_t i = 0; i < n; ++i) y[i] = i % 7 == 3 ? 0.0f : maif::test::seeded_uniform(41, i);
+  std::vector<std::uint32_t> whole(relu_bit_words(n), 0xdeadbeefu), single(relu_bit_words(n), 0u);
+  REQUIRE(whole.size() == 48);
+  decoder_detail::store_relu_bits(y.data(), n, whole.data());
+  for (std::size_t i = 0; i < n; ++i) decoder_detail::set_relu_bit(single.data(), i, y[i] > 0.0f);
+  CHECK(whole == single);  // every word, the tail block's unused bits cleared
+  std::size_t set = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    CHECK(decoder_detail::relu_bit(whole.data(), i) == (y[i] > 0.0f));
+    set += decoder_detail::relu_bit(whole.data(), i) ? 1 : 0;
+  }
+  CHECK(set > n / 3);
+  CHECK(set < 2 * n / 3);
+  std::vector<float> dy(n), expected(n);
+  for (std::size_t i = 0; i < n; ++i) dy[i] = 1.0f + static_cast<float>(i);
+  for (std::size_t i = 0; i < n; ++i) expected[i] = y[i] > 0.0f ? dy[i] : 0.0f;
+  decoder_detail::apply_relu_bits(whole.data(), n, dy.data());
+  CHECK(dy == expected);
 }

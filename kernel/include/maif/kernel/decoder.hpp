@@ -81,6 +81,17 @@ struct DecoderShape {
   static_assert(chained, "each layer's input must be the previous layer's output");
 };
 
+// The ReLU bits' layout: value i is bit (i / 16) % 32 of word (i / 512) * 16 + i % 16, so that 16
+// consecutive values set or test the same bit of 16 consecutive words. A layer's loops over its bits
+// are then vertical: per value a compare (or a shift and a mask) in lanes, which the compiler
+// vectorises, where one word per 32 consecutive values needs a horizontal gather of 32 compares.
+inline constexpr std::size_t relu_bit_lanes = 16, relu_bit_block = 32 * relu_bit_lanes;
+constexpr std::size_t relu_bit_words(std::size_t values) {
+  return (values + relu_bit_block - 1) / relu_bit_block * relu_bit_lanes;
+}
+constexpr std::size_t relu_bit_word(std::size_t i) { return i / relu_bit_block * relu_bit_lanes + i % relu_bit_lanes; }
+constexpr unsigned relu_bit_shift(std::size_t i) { return static_cast<unsigned>(i / relu_bit_lanes % 32); }
+
 // Where each layer's output goes and what the VJP keeps of it (header comment).
 template <class Layers>
 struct DecoderSchedule {
@@ -109,7 +120,7 @@ struct DecoderSchedule {
   static constexpr std::array<std::size_t, count + 1> bits_offset = [] {
     std::array<std::size_t, count + 1> o{};
     [&]<std::size_t... I>(std::index_sequence<I...>) {
-      ((o[I + 1] = o[I] + (keeps_bits<I> ? (Shape::template layer<I>::desc.out.size() + 31) / 32 : 0)), ...);
+      ((o[I + 1] = o[I] + (keeps_bits<I> ? relu_bit_words(Shape::template layer<I>::desc.out.size()) : 0)), ...);
     }(std::make_index_sequence<count>{});
     return o;
   }();
@@ -126,12 +137,14 @@ template <class T, class Layers>
 struct DecoderWorkspace {
   using Shape = DecoderShape<Layers>;
   using Schedule = DecoderSchedule<Layers>;
-  std::array<T, Shape::output_size> output_values{};  // g(z), the last layer's output
-  std::array<T, Schedule::buffer_size[0]> buffer0{};  // layer outputs and cotangents of even layers
-  std::array<T, Schedule::buffer_size[1]> buffer1{};  // ... of odd layers
-  std::array<std::uint32_t, Schedule::bits_offset[Shape::count] + 1> relu_bits{};  // y > 0 per ReLU output
-  std::array<T, Schedule::kept_offset[Shape::count] + 1> kept_values{};  // sigmoid / tanh_relu outputs
-  std::array<T, Shape::max_scratch> scratch{};  // the fast path's zero-padded copies
+  // Each array on a cache line of its own: the fast path's vector loads and stores then do not
+  // straddle lines because an array before them has an odd length (the bits' word count).
+  alignas(64) std::array<T, Shape::output_size> output_values{};  // g(z), the last layer's output
+  alignas(64) std::array<T, Schedule::buffer_size[0]> buffer0{};  // layer outputs and cotangents of even layers
+  alignas(64) std::array<T, Schedule::buffer_size[1]> buffer1{};  // ... of odd layers
+  alignas(64) std::array<std::uint32_t, Schedule::bits_offset[Shape::count] + 1> relu_bits{};  // y > 0 per ReLU output
+  alignas(64) std::array<T, Schedule::kept_offset[Shape::count] + 1> kept_values{};  // sigmoid / tanh_relu outputs
+  alignas(64) std::array<T, Shape::max_scratch> scratch{};  // the fast path's zero-padded copies
 
   const T* output() const { return output_values.data(); }
   T* output_cotangent() { return buffer(Schedule::buffer_of(Schedule::last)); }  // where the VJP reads dL/d(output)
@@ -158,19 +171,53 @@ struct DecoderWorkspace {
 
 namespace decoder_detail {
 
-inline void set_bit(std::uint32_t* bits, std::size_t i, bool value) {
-  const std::uint32_t mask = std::uint32_t(1) << (i % 32);
-  bits[i / 32] = value ? bits[i / 32] | mask : bits[i / 32] & ~mask;
+inline void set_relu_bit(std::uint32_t* bits, std::size_t i, bool value) {
+  const std::uint32_t mask = std::uint32_t(1) << relu_bit_shift(i);
+  std::uint32_t& word = bits[relu_bit_word(i)];
+  word = value ? word | mask : word & ~mask;
 }
-inline bool get_bit(const std::uint32_t* bits, std::size_t i) { return (bits[i / 32] >> (i % 32)) & 1u; }
+inline bool relu_bit(const std::uint32_t* bits, std::size_t i) {
+  return (bits[relu_bit_word(i)] >> relu_bit_shift(i)) & 1u;
+}
 
-// Keeps what layer I's VJP needs of its outputs y[begin, end) (its bits or values; nothing otherwise).
+// bits := (y > 0) for a whole layer of n values.
+template <class T>
+void store_relu_bits(const T* y, std::size_t n, std::uint32_t* bits) {
+  const std::size_t whole = n / relu_bit_block * relu_bit_block;
+  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+    std::uint32_t word[relu_bit_lanes] = {};
+    for (unsigned k = 0; k < 32; ++k)
+      for (std::size_t l = 0; l < relu_bit_lanes; ++l)
+        word[l] |= std::uint32_t(y[base + k * relu_bit_lanes + l] > T(0)) << k;
+    for (std::size_t l = 0; l < relu_bit_lanes; ++l) bits[base / 32 + l] = word[l];
+  }
+  for (std::size_t w = whole / 32; w < relu_bit_words(n); ++w) bits[w] = 0;  // the tail block's unused bits too
+  for (std::size_t i = whole; i < n; ++i) set_relu_bit(bits, i, y[i] > T(0));
+}
+
+// dy := (y > 0) ? dy : 0 from the bits, for a whole layer of n values (act' of ReLU).
+template <class T>
+void apply_relu_bits(const std::uint32_t* bits, std::size_t n, T* dy) {
+  const std::size_t whole = n / relu_bit_block * relu_bit_block;
+  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+    const std::uint32_t* word = bits + base / 32;
+    for (unsigned k = 0; k < 32; ++k)
+      for (std::size_t l = 0; l < relu_bit_lanes; ++l) {
+        T& d = dy[base + k * relu_bit_lanes + l];
+        d = (word[l] >> k) & 1u ? d : T(0);
+      }
+  }
+  for (std::size_t i = whole; i < n; ++i) dy[i] = relu_bit(bits, i) ? dy[i] : T(0);
+}
+
+// Keeps what layer I's VJP needs of its outputs y[begin, end) (its bits or values; nothing otherwise):
+// the sliced pathway's units, a few values at a time.
 template <class T, class Layers, std::size_t I>
 void keep_activation(DecoderWorkspace<T, Layers>& ws, const T* y, std::size_t begin, std::size_t end) {
   using Schedule = DecoderSchedule<Layers>;
   if constexpr (Schedule::template keeps_bits<I>) {
     std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
-    for (std::size_t i = begin; i < end; ++i) set_bit(bits, i, y[i] > T(0));
+    for (std::size_t i = begin; i < end; ++i) set_relu_bit(bits, i, y[i] > T(0));
   } else if constexpr (Schedule::template keeps_values<I>) {
     T* kept = ws.kept_values.data() + Schedule::kept_offset[I];
     for (std::size_t i = begin; i < end; ++i) kept[i] = y[i];
@@ -179,38 +226,50 @@ void keep_activation(DecoderWorkspace<T, Layers>& ws, const T* y, std::size_t be
   }
 }
 
-// The whole layer's bits, a word at a time (the unsliced forward pass).
+// The same for the whole layer (the unsliced forward pass).
 template <class T, class Layers, std::size_t I>
 void keep_layer_activation(DecoderWorkspace<T, Layers>& ws, const T* y) {
   using Schedule = DecoderSchedule<Layers>;
   constexpr std::size_t n = DecoderShape<Layers>::template layer<I>::desc.out.size();
   if constexpr (Schedule::template keeps_bits<I>) {
-    std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
-    for (std::size_t w = 0; w < (n + 31) / 32; ++w) {
-      std::uint32_t word = 0;
-      const std::size_t end = (w + 1) * 32 < n ? 32 : n - w * 32;
-      for (std::size_t b = 0; b < end; ++b) word |= std::uint32_t(y[w * 32 + b] > T(0)) << b;
-      bits[w] = word;
-    }
+    store_relu_bits(y, n, ws.relu_bits.data() + Schedule::bits_offset[I]);
   } else {
     keep_activation<T, Layers, I>(ws, y, 0, n);
   }
 }
 
-// act' of layer I applied to value `index` of its output cotangent, from what the forward pass kept.
+// act' of layer I applied to value `index` of its output cotangent, from what the forward pass kept
+// (the sliced pathway's units).
 template <class T, class Layers, std::size_t I>
 T kept_activation_vjp(const DecoderWorkspace<T, Layers>& ws, std::size_t index, T dy) {
   using Schedule = DecoderSchedule<Layers>;
   if constexpr (I == Schedule::last) {
     return activation_vjp<Schedule::template activation<I>>(ws.output_values[index], dy);
   } else if constexpr (Schedule::template keeps_bits<I>) {
-    return get_bit(ws.relu_bits.data() + Schedule::bits_offset[I], index) ? dy : T(0);
+    return relu_bit(ws.relu_bits.data() + Schedule::bits_offset[I], index) ? dy : T(0);
   } else if constexpr (Schedule::template keeps_values<I>) {
     return activation_vjp<Schedule::template activation<I>>(ws.kept_values[Schedule::kept_offset[I] + index], dy);
   } else {
     static_assert(Schedule::template activation<I> == Activation::identity, "unkept activation");
     (void)ws, (void)index;
     return dy;
+  }
+}
+
+// The same for the whole layer's cotangent dy (the unsliced VJP).
+template <class T, class Layers, std::size_t I>
+void apply_kept_activation_vjp(const DecoderWorkspace<T, Layers>& ws, T* dy) {
+  using Schedule = DecoderSchedule<Layers>;
+  using L = typename DecoderShape<Layers>::template layer<I>;
+  if constexpr (I == Schedule::last) {
+    layer_activation_vjp<T, L>(ws.output_values.data(), dy);
+  } else if constexpr (Schedule::template keeps_bits<I>) {
+    apply_relu_bits(ws.relu_bits.data() + Schedule::bits_offset[I], L::desc.out.size(), dy);
+  } else if constexpr (Schedule::template keeps_values<I>) {
+    layer_activation_vjp<T, L>(ws.kept_values.data() + Schedule::kept_offset[I], dy);
+  } else {
+    static_assert(Schedule::template activation<I> == Activation::identity, "unkept activation");
+    (void)ws, (void)dy;
   }
 }
 
@@ -241,8 +300,7 @@ void vjp_from(DecoderWorkspace<T, Layers>& ws, T* dz) {
   using Schedule = DecoderSchedule<Layers>;
   using L = typename DecoderShape<Layers>::template layer<I>;
   T* dy = ws.buffer(Schedule::buffer_of(I));
-  if constexpr (Schedule::template activation<I> != Activation::identity)
-    for (std::size_t o = 0; o < L::desc.out.size(); ++o) dy[o] = kept_activation_vjp<T, Layers, I>(ws, o, dy[o]);
+  apply_kept_activation_vjp<T, Layers, I>(ws, dy);
   if constexpr (I == 0) {
     input_vjp_layer<P, T, L>(dy, dz, ws.scratch.data());
   } else {
