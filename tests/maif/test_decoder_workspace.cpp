@@ -157,25 +157,29 @@ TEST_CASE("decoder workspace: what it holds is the schedule's, not every layer's
 }
 
 TEST_CASE("decoder workspace: the ReLU bits' whole-layer loops and the sliced units' per-value access agree") {
-  // 1500 values: two whole 512-value blocks and a tail; signs from a seeded draw, some exact zeros.
-  constexpr std::size_t n = 1500;
-  std::vector<float> y(n);
-  for (std::size_t i = 0; i < n; ++i) y[i] = i % 7 == 3 ? 0.0f : maif::test::seeded_uniform(41, i);
-  std::vector<std::uint32_t> whole(relu_bit_words(n), 0xdeadbeefu), single(relu_bit_words(n), 0u);
-  REQUIRE(whole.size() == 48);
-  decoder_detail::store_relu_bits(y.data(), n, whole.data());
-  for (std::size_t i = 0; i < n; ++i) decoder_detail::set_relu_bit(single.data(), i, y[i] > 0.0f);
-  CHECK(whole == single);  // every word, the tail block's unused bits cleared
-  std::size_t set = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    CHECK(decoder_detail::relu_bit(whole.data(), i) == (y[i] > 0.0f));
-    set += decoder_detail::relu_bit(whole.data(), i) ? 1 : 0;
+  // 1500 values: two whole 512-value blocks and a partial one (29 rows of 16 and 12 values); the joint
+  // decoder's 128 and 64 (whole rows of a partial block); 100 and 7 (a partial row). Signs from a
+  // seeded draw, some exact zeros.
+  for (const std::size_t n : {std::size_t{1500}, std::size_t{128}, std::size_t{64}, std::size_t{100}, std::size_t{7}}) {
+    CAPTURE(n);
+    std::vector<float> y(n);
+    for (std::size_t i = 0; i < n; ++i) y[i] = i % 7 == 3 ? 0.0f : maif::test::seeded_uniform(41, i);
+    std::vector<std::uint32_t> whole(relu_bit_words(n), 0xdeadbeefu), single(relu_bit_words(n), 0u);
+    REQUIRE(whole.size() == (n + 511) / 512 * 16);
+    decoder_detail::store_relu_bits(y.data(), n, whole.data());
+    for (std::size_t i = 0; i < n; ++i) decoder_detail::set_relu_bit(single.data(), i, y[i] > 0.0f);
+    CHECK(whole == single);  // every word, the tail block's unused bits cleared
+    std::size_t set = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      CHECK(decoder_detail::relu_bit(whole.data(), i) == (y[i] > 0.0f));
+      set += decoder_detail::relu_bit(whole.data(), i) ? 1 : 0;
+    }
+    CHECK(set > 0);
+    CHECK(set < n);
+    std::vector<float> dy(n), expected(n);
+    for (std::size_t i = 0; i < n; ++i) dy[i] = 1.0f + static_cast<float>(i);
+    for (std::size_t i = 0; i < n; ++i) expected[i] = y[i] > 0.0f ? dy[i] : 0.0f;
+    decoder_detail::apply_relu_bits(whole.data(), n, dy.data());
+    CHECK(dy == expected);
   }
-  CHECK(set > n / 3);
-  CHECK(set < 2 * n / 3);
-  std::vector<float> dy(n), expected(n);
-  for (std::size_t i = 0; i < n; ++i) dy[i] = 1.0f + static_cast<float>(i);
-  for (std::size_t i = 0; i < n; ++i) expected[i] = y[i] > 0.0f ? dy[i] : 0.0f;
-  decoder_detail::apply_relu_bits(whole.data(), n, dy.data());
-  CHECK(dy == expected);
 }

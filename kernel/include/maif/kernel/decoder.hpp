@@ -181,33 +181,38 @@ inline bool relu_bit(const std::uint32_t* bits, std::size_t i) {
 }
 
 // bits := (y > 0) for a whole layer of n values.
+// (Both loops run whole rows of 16 values, including the rows of a last, partial block: the joint
+// decoder's ReLU layers, 128 and 64 values, are all partial block; only a last partial row is scalar.)
 template <class T>
 void store_relu_bits(const T* y, std::size_t n, std::uint32_t* bits) {
-  const std::size_t whole = n / relu_bit_block * relu_bit_block;
-  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+  for (std::size_t base = 0; base < n; base += relu_bit_block) {
+    const std::size_t left = n - base;
+    const unsigned rows = left >= relu_bit_block ? 32u : static_cast<unsigned>(left / relu_bit_lanes);
     std::uint32_t word[relu_bit_lanes] = {};
-    for (unsigned k = 0; k < 32; ++k)
+    for (unsigned k = 0; k < rows; ++k)
       for (std::size_t l = 0; l < relu_bit_lanes; ++l)
         word[l] |= std::uint32_t(y[base + k * relu_bit_lanes + l] > T(0)) << k;
+    for (std::size_t i = base + rows * relu_bit_lanes; i < n && rows < 32; ++i)  // the last partial row
+      word[i % relu_bit_lanes] |= std::uint32_t(y[i] > T(0)) << rows;
     for (std::size_t l = 0; l < relu_bit_lanes; ++l) bits[base / 32 + l] = word[l];
   }
-  for (std::size_t w = whole / 32; w < relu_bit_words(n); ++w) bits[w] = 0;  // the tail block's unused bits too
-  for (std::size_t i = whole; i < n; ++i) set_relu_bit(bits, i, y[i] > T(0));
 }
 
 // dy := (y > 0) ? dy : 0 from the bits, for a whole layer of n values (act' of ReLU).
 template <class T>
 void apply_relu_bits(const std::uint32_t* bits, std::size_t n, T* dy) {
-  const std::size_t whole = n / relu_bit_block * relu_bit_block;
-  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+  for (std::size_t base = 0; base < n; base += relu_bit_block) {
+    const std::size_t left = n - base;
+    const unsigned rows = left >= relu_bit_block ? 32u : static_cast<unsigned>(left / relu_bit_lanes);
     const std::uint32_t* word = bits + base / 32;
-    for (unsigned k = 0; k < 32; ++k)
+    for (unsigned k = 0; k < rows; ++k)
       for (std::size_t l = 0; l < relu_bit_lanes; ++l) {
         T& d = dy[base + k * relu_bit_lanes + l];
         d = (word[l] >> k) & 1u ? d : T(0);
       }
+    for (std::size_t i = base + rows * relu_bit_lanes; i < n && rows < 32; ++i)
+      dy[i] = (word[i % relu_bit_lanes] >> rows) & 1u ? dy[i] : T(0);
   }
-  for (std::size_t i = whole; i < n; ++i) dy[i] = relu_bit(bits, i) ? dy[i] : T(0);
 }
 
 // Keeps what layer I's VJP needs of its outputs y[begin, end) (its bits or values; nothing otherwise):
