@@ -14,9 +14,9 @@
 // exit status 1. The output then holds:
 //   - per layer of all four networks (both decoders, both encoders) a struct with its LayerDesc
 //     (literal; tests/maif checks it against nets/architecture.hpp) and its weight and bias in PyTorch
-//     layout; the decoders' transposed convolutions also carry forward_weights and vjp_weights, the
-//     same values packed per output phase (maif/kernel/layer_desc.hpp), the layouts the kernel's fast
-//     path reads, so that no including translation unit repacks them;
+//     layout; the decoders' transposed convolutions also carry forward_weights, the same values
+//     packed per output phase (maif/kernel/layer_desc.hpp), the layout the kernel's fast path reads
+//     (its forward as is, its VJP transposed), so that no including translation unit repacks them;
 //   - the normalisation statistics (joints, image), Sigma_q per joint and Sigma_v per pixel;
 //   - the SHA-256 of the input file's bytes and the input's file name (never a path or a time), so the
 //     same input gives the same output bytes wherever the build lives.
@@ -190,12 +190,10 @@ void emit_network(std::ostream& h, std::ostream& c, const Input& in, const Netwo
       define_array(c, qualified + "weight", weight);
       define_array(c, qualified + "bias", bias);
       if (packed && l.kind == LayerKind::conv_transpose2d) {
-        std::vector<float> forward(maif::kernel::conv_t_packed_size(l)), vjp(forward.size());
-        maif::kernel::pack_conv_t_weights(l, weight, forward, vjp);
+        std::vector<float> forward(maif::kernel::conv_t_packed_size(l));
+        maif::kernel::pack_conv_t_weights(l, weight, forward);
         declare_array(h, "    ", "forward_weights", forward.size());
-        declare_array(h, "    ", "vjp_weights", vjp.size());
         define_array(c, qualified + "forward_weights", forward);
-        define_array(c, qualified + "vjp_weights", vjp);
       }
       if (quantize_bits) emit_quantized(h, c, l, weight, bias, qualified, quantize_bits);
     }

@@ -44,7 +44,7 @@ arm-none-eabi-nm -S -C --radix=d "$work/weights.o" | awk -v name="$name" '
     if (sym ~ /sigma_v/) { sigma += size; next }
     other += size }
   END {
-    printf "%s weights (KB): FC weights+biases %.1f, conv-t PyTorch layout %.1f, conv-t packed (2 layouts) %.1f, sigma_v tables %.1f, encoders %.1f, other %.1f\n",
+    printf "%s weights (KB): FC weights+biases %.1f, conv-t PyTorch layout %.1f, conv-t packed %.1f, sigma_v tables %.1f, encoders %.1f, other %.1f\n",
       name, fc/1024, convt/1024, packed/1024, sigma/1024, encoders/1024, other/1024
     if (q + q30 > 0)
       printf "%s integer path arrays (KB): int16 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q/1024, q30/1024, (q + q30)/1024

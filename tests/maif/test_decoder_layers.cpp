@@ -99,7 +99,6 @@ struct HandConvT {  // one channel in and out, 2x2 input, k2 s2 p0, weights 1..4
   static constexpr std::array<float, 1> bias{0.5f};
   static constexpr auto packed = maif::test::pack<desc>(weight);
   static constexpr const auto& forward_weights = packed.forward;
-  static constexpr const auto& vjp_weights = packed.vjp;
 };
 
 // The float fast path (vector-typed accumulators where the compiler has them) against the float

@@ -30,7 +30,7 @@ using maif::nets::Matrix;
 
 // The emitted layers are the file's: the same description as nets/architecture.hpp's (so weights and
 // architecture cannot drift apart), the weights bit for bit, and a transposed convolution's packed
-// copies exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
+// copy exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
 template <class L>
 void check_parameters_bit_exact(const maif::nets::LayerParameters<float>& p) {
   REQUIRE(static_cast<std::size_t>(p.weight.size()) == std::size(L::weight));
@@ -42,21 +42,19 @@ void check_parameters_bit_exact(const maif::nets::LayerParameters<float>& p) {
     mismatches += std::bit_cast<std::uint32_t>(L::bias[k]) != std::bit_cast<std::uint32_t>(p.bias.data()[k]);
   CHECK(mismatches == 0);
   if constexpr (requires { L::forward_weights[0]; }) {
-    std::vector<float> forward(maif::kernel::conv_t_packed_size(L::desc)), vjp(forward.size());
-    maif::kernel::pack_conv_t_weights(L::desc, L::weight, forward, vjp);
+    std::vector<float> forward(maif::kernel::conv_t_packed_size(L::desc));
+    maif::kernel::pack_conv_t_weights(L::desc, L::weight, forward);
     REQUIRE(std::size(L::forward_weights) == forward.size());
-    REQUIRE(std::size(L::vjp_weights) == vjp.size());
     std::size_t packed_mismatches = 0;
     for (std::size_t k = 0; k < forward.size(); ++k)
-      packed_mismatches += std::bit_cast<std::uint32_t>(L::forward_weights[k]) != std::bit_cast<std::uint32_t>(forward[k]) ||
-                           std::bit_cast<std::uint32_t>(L::vjp_weights[k]) != std::bit_cast<std::uint32_t>(vjp[k]);
+      packed_mismatches += std::bit_cast<std::uint32_t>(L::forward_weights[k]) != std::bit_cast<std::uint32_t>(forward[k]);
     CHECK(packed_mismatches == 0);
   }
 }
 
 // The emitted layers are the file's: the same description as nets/architecture.hpp's (so weights and
 // architecture cannot drift apart), the weights bit for bit, and a transposed convolution's packed
-// copies exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
+// copy exactly the PyTorch-layout weights repacked (maif/kernel/layer_desc.hpp).
 template <class Layers>
 void check_weights_bit_exact(const maif::nets::Network<float>& net) {
   REQUIRE(net.desc.count == std::tuple_size_v<Layers>);

@@ -34,12 +34,12 @@ template <maif::kernel::LayerDesc D>
 struct PackedWeights {
   static constexpr std::size_t size =
       D.kind == maif::kernel::LayerKind::conv_transpose2d ? maif::kernel::conv_t_packed_size(D) : 0;
-  std::array<float, size> forward{}, vjp{};
+  std::array<float, size> forward{};
 };
 template <maif::kernel::LayerDesc D, std::size_t N>
 constexpr PackedWeights<D> pack(const std::array<float, N>& weight) {
   PackedWeights<D> p;
-  if constexpr (PackedWeights<D>::size > 0) maif::kernel::pack_conv_t_weights(D, weight, p.forward, p.vjp);
+  if constexpr (PackedWeights<D>::size > 0) maif::kernel::pack_conv_t_weights(D, weight, p.forward);
   return p;
 }
 
@@ -50,7 +50,6 @@ struct TestLayer {
   static constexpr std::array<float, D.bias_count()> bias = seeded_values<D.bias_count()>(Seed + 1000, 0.2f);
   static constexpr PackedWeights<D> packed = pack<D>(weight);
   static constexpr const auto& forward_weights = packed.forward;
-  static constexpr const auto& vjp_weights = packed.vjp;
 };
 
 // The same layer with an identity activation: a linear map plus bias, for the adjoint test.
@@ -64,7 +63,6 @@ struct Linearised {
   static constexpr const auto& weight = L::weight;
   static constexpr const auto& bias = L::bias;
   static constexpr const auto& forward_weights = L::forward_weights;
-  static constexpr const auto& vjp_weights = L::vjp_weights;
 };
 
 namespace fixtures {

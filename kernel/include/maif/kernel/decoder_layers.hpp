@@ -6,9 +6,9 @@
 //   static constexpr LayerDesc desc;         kind, in/out (C,H,W), kernel, stride, padding, activation
 //   static const float weight[], bias[];     PyTorch layout: FC [out, in], ConvTranspose2d
 //                                            [in_c, out_c, k, k], bias [out_c]
-//   static const float forward_weights[], vjp_weights[];   transposed convolutions only: the same
-//                                            weights packed per output phase (layer_desc.hpp), the
-//                                            layouts the fast path reads
+//   static const float forward_weights[];    transposed convolutions only: the same weights packed
+//                                            per output phase (layer_desc.hpp), which the fast path's
+//                                            forward reads as is and its VJP transposed (one copy)
 // Activations are CHW, contiguous. Supported kinds: fully_connected and conv_transpose2d (what both
 // decoders use); activations identity, relu, sigmoid, tanh_relu. The arrays need not be constexpr:
 // a generated model defines them once, in its own object file.
@@ -34,7 +34,7 @@
 //              registers of j (shifted_gemm below; float uses vector-typed accumulators so they stay
 //              in registers, MAIF_KERNEL_PORTABLE turns that off). The VJP is the same shifted GEMM with the roles of input and
 //              output channels swapped and the shifts negated, over the phase's cotangent plane:
-//              again a gather, no scatter. The weights come packed per phase by the generator.
+//              again a gather, no scatter, reading the forward's packed weights transposed (strides, not a second copy).
 //              Sums run in a different order than the reference, so results agree to rounding.
 // Both run in the scalar T (float, double, or a fixed-point type: weights enter as T(w)); no heap.
 // The fast path works in a caller-owned scratch array of fast_scratch_size<L>() values.
@@ -124,8 +124,7 @@ template <class L>
 constexpr void check_packed_layer() {
   check_layer<L>();
   if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
-    static_assert(layer_extent(L::forward_weights) == conv_t_packed_size(L::desc), "packed forward weight count");
-    static_assert(layer_extent(L::vjp_weights) == conv_t_packed_size(L::desc), "packed VJP weight count");
+    static_assert(layer_extent(L::forward_weights) == conv_t_packed_size(L::desc), "packed weight count");
   }
 }
 
@@ -244,15 +243,17 @@ struct ConvTPlan {
   static constexpr std::size_t scratch_size = fwd_size > vjp_size ? fwd_size : vjp_size;
 };
 
-// out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[(o * NI + i) * NT + t] * in[i * in_stride + j + shift[t]]
+// out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[o * WO + i * WI + t] * in[i * in_stride + j + shift[t]]
 // for o < NO and j < N (N a multiple of J). Block: OB outputs x J values of j; the inputs of
-// a (i, t) pair are loaded once per block and used OB times.
-template <class T, int NO, int NI, int NT, int N, int J>
+// a (i, t) pair are loaded once per block and used OB times. The weight strides: WO = NI * NT, WI = NT
+// for weights stored [o][i][t] (the forward pass: the packed layout's [out_c][in_c][slot]); WO = NT,
+// WI = NO * NT for the same array read transposed (the VJP, whose outputs are the input channels).
+template <class T, int NO, int NI, int NT, int N, int J, int WO = NI * NT, int WI = NT>
 inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::ptrdiff_t in_stride,
                          const float* w, const std::array<int, NT>& shift, bool accumulate) {
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
   if constexpr (std::is_same_v<T, float>) {
-    shifted_gemm_vector<NO, NI, NT, N, J>(out, out_stride, in, in_stride, w, shift, accumulate);
+    shifted_gemm_vector<NO, NI, NT, N, J, WO, WI>(out, out_stride, in, in_stride, w, shift, accumulate);
     return;
   }
 #endif
@@ -267,7 +268,7 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
         for (int t = 0; t < NT; ++t) {
           const T* src = in + i * in_stride + shift[t] + j0;
           for (int ob = 0; ob < OB; ++ob) {
-            const T wv = T(w[((o0 + ob) * NI + i) * NT + t]);
+            const T wv = T(w[(o0 + ob) * WO + i * WI + t]);
             for (int jj = 0; jj < J; ++jj) acc[ob][jj] += wv * src[jj];
           }
         }
@@ -533,8 +534,10 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
             for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
           }
       }
-      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::phases>(
-          dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds, phase_stride, std::data(L::vjp_weights), back);
+      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::phases, P::taps,
+                                                 G::ci * P::taps>(
+          dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds, phase_stride, std::data(L::forward_weights),
+          back);
       for (int ci = 0; ci < G::ci; ++ci)
         for (int iy = 0; iy < G::ih; ++iy) {
           const T* src = dpad + static_cast<std::size_t>(ci) * P::vjp_n + iy * P::Wp + P::lo;
@@ -568,9 +571,9 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
               }
             std::array<int, P::taps> back{};
             for (int t = 0; t < P::taps; ++t) back[t] = -ph.shift[t];
-            decoder_detail::shifted_gemm<T, G::ci, G::co, P::taps, P::vjp_n, P::block_j>(
+            decoder_detail::shifted_gemm<T, G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::taps, G::ci * P::taps>(
                 dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds,
-                std::data(L::vjp_weights) + F * G::ci * G::co * P::taps, back, F > 0);
+                std::data(L::forward_weights) + F * G::ci * G::co * P::taps, back, F > 0);
           }(),
           ...);
     }(std::make_index_sequence<P::phases>{});

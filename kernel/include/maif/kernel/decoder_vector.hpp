@@ -75,8 +75,8 @@ inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vec
 inline float_vector broadcast(float w) { return w - float_vector{}; }
 
 // One register block of shifted_gemm_vector: OB outputs x JV vectors of j, at out/in/w already offset
-// to the block's first output and j.
-template <int OB, int JV, int NI, int NT>
+// to the block's first output and j. Weight (o, i, t) at w[o * WO + i * WI + t] (shifted_gemm).
+template <int OB, int JV, int NI, int NT, int WO, int WI>
 inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
   float_vector acc[OB][JV];
@@ -86,7 +86,7 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
     for (int v = 0; v < JV; ++v) acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + v * float_lanes) : float_vector{};
   for (int i = 0; i < NI; ++i) {
     const float* plane = in + i * in_stride;
-    const float* wi = w + i * NT;
+    const float* wi = w + i * WI;
 #pragma GCC unroll 16
     for (int t = 0; t < NT; ++t) {
       float_vector x[JV];
@@ -94,7 +94,7 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
       for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
 #pragma GCC unroll 16
       for (int ob = 0; ob < OB; ++ob) {
-        const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+        const float_vector wv = broadcast(wi[ob * WO + t]);
 #pragma GCC unroll 16
         for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
       }
@@ -109,7 +109,7 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
 // The float shifted_gemm (decoder_layers.hpp): blocks of OB = output_block(NO) outputs; J values of j
 // per block when OB fills the accumulators, else wider blocks of j (a layer with one output channel
 // would otherwise run two FMA chains, bound by their latency), then J-wide blocks for the rest.
-template <int NO, int NI, int NT, int N, int J>
+template <int NO, int NI, int NT, int N, int J, int WO, int WI>
 inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                 const float* w, const std::array<int, NT>& shift, bool accumulate) {
   constexpr int OB = output_block(NO);
@@ -120,11 +120,11 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
   constexpr int wide_end = N / wide_j * wide_j;
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
-    const float* w_o = w + o0 * NI * NT;
+    const float* w_o = w + o0 * WO;
     for (int j0 = 0; j0 < wide_end; j0 += wide_j)
-      shifted_gemm_block<OB, wide_jv, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+      shifted_gemm_block<OB, wide_jv, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
     for (int j0 = wide_end; j0 < N; j0 += J)
-      shifted_gemm_block<OB, JV, NI, NT>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+      shifted_gemm_block<OB, JV, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
   }
 }
 
@@ -170,11 +170,11 @@ inline float tanh_of_positive_part(float x) {
 
 // All PH phases of a transposed convolution's VJP in one shifted GEMM (the unpinned builds'
 // layer_vjp_fast): out[o][j] = sum over phases F, inputs i, taps t of
-// w[F * phase_w_stride + (o * NI + i) * NT + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]],
+// w[F * phase_w_stride + o * WO + i * WI + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]],
 // the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
 // but each register block loads and stores its accumulators once instead of once per phase: a layer
 // with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
-template <int OB, int JV, int NI, int NT, int PH>
+template <int OB, int JV, int NI, int NT, int PH, int WO, int WI>
 inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                       std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
                                       const std::array<std::array<int, NT>, PH>& shift) {
@@ -186,7 +186,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
   for (int f = 0; f < PH; ++f)
     for (int i = 0; i < NI; ++i) {
       const float* plane = in + f * phase_stride + i * in_stride;
-      const float* wi = w + f * phase_w_stride + i * NT;
+      const float* wi = w + f * phase_w_stride + i * WI;
 #pragma GCC unroll 16
       for (int t = 0; t < NT; ++t) {
         float_vector x[JV];
@@ -194,7 +194,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
         for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + v * float_lanes);
 #pragma GCC unroll 16
         for (int ob = 0; ob < OB; ++ob) {
-          const float_vector wv = broadcast(wi[ob * NI * NT + t]);
+          const float_vector wv = broadcast(wi[ob * WO + t]);
 #pragma GCC unroll 16
           for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
         }
@@ -206,7 +206,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
     for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
 }
 
-template <int NO, int NI, int NT, int N, int J, int PH>
+template <int NO, int NI, int NT, int N, int J, int PH, int WO, int WI>
 inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                        std::ptrdiff_t phase_stride, const float* w,
                                        const std::array<std::array<int, NT>, PH>& shift) {
@@ -219,12 +219,12 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
   constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
-    const float* w_o = w + o0 * NI * NT;
+    const float* w_o = w + o0 * WO;
     for (int j0 = 0; j0 < wide_end; j0 += wide_j)
-      shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+      shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
                                                          phase_w_stride, shift);
     for (int j0 = wide_end; j0 < N; j0 += J)
-      shifted_gemm_phases_block<OB, JV, NI, NT, PH>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+      shifted_gemm_phases_block<OB, JV, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
                                                     phase_w_stride, shift);
   }
 }

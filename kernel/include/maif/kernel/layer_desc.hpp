@@ -92,8 +92,10 @@ struct LayerDesc {
 // The fast path splits a transposed convolution into its s*s output phases (outputs s*a + py,
 // s*b + px); in phase (py, px) only the taps ky with (py + p - ky) % s == 0 (and likewise kx) touch
 // the output, ceil(k/s)^2 slots per phase (unused slots hold weight 0). maif-codegen stores the
-// weights in that order, twice, so that no including translation unit repacks them:
-//   forward [phase][out_c][in_c][slot]     vjp [phase][in_c][out_c][slot]
+// weights in that order, so that no including translation unit repacks them:
+//   [phase][out_c][in_c][slot]
+// the forward's GEMM layout; the VJP (the same GEMM with input and output channels swapped) reads the
+// same array with the strides swapped, so a model keeps one packed copy.
 // conv_t_slot_tap() says which (ky, kx) a slot holds; the kernel's phase plan (decoder_layers.hpp)
 // and the generator both use it, and a test repacks the PyTorch-layout weights to check.
 
@@ -133,14 +135,11 @@ constexpr std::size_t conv_t_weight_index(const LayerDesc& d, int in_c, int out_
 constexpr std::size_t conv_t_forward_index(const LayerDesc& d, int phase, int out_c, int in_c, int slot) {
   return ((static_cast<std::size_t>(phase) * d.out.c + out_c) * d.in.c + in_c) * conv_t_slots(d) + slot;
 }
-constexpr std::size_t conv_t_vjp_index(const LayerDesc& d, int phase, int in_c, int out_c, int slot) {
-  return ((static_cast<std::size_t>(phase) * d.in.c + in_c) * d.out.c + out_c) * conv_t_slots(d) + slot;
-}
 
-// Repacks PyTorch-layout weights (weight_count() values) into the two packed arrays
-// (conv_t_packed_size() values each). Used by the generator; constexpr for small test fixtures.
+// Repacks PyTorch-layout weights (weight_count() values) into the packed array (conv_t_packed_size()
+// values). Used by the generator; constexpr for small test fixtures.
 template <class In, class Out>
-constexpr void pack_conv_t_weights(const LayerDesc& d, const In& weight, Out& forward, Out& vjp) {
+constexpr void pack_conv_t_weights(const LayerDesc& d, const In& weight, Out& packed) {
   const int slots = conv_t_slots(d);
   for (int f = 0; f < conv_t_phase_count(d); ++f)
     for (int o = 0; o < d.out.c; ++o)
@@ -149,8 +148,7 @@ constexpr void pack_conv_t_weights(const LayerDesc& d, const In& weight, Out& fo
           const ConvTTap tap = conv_t_slot_tap(d, f, t);
           using Value = std::remove_cvref_t<decltype(weight[0])>;
           const Value w = tap.ky >= 0 ? weight[conv_t_weight_index(d, i, o, tap.ky, tap.kx)] : Value{};
-          forward[conv_t_forward_index(d, f, o, i, t)] = w;
-          vjp[conv_t_vjp_index(d, f, i, o, t)] = w;
+          packed[conv_t_forward_index(d, f, o, i, t)] = w;
         }
 }
 

@@ -5,8 +5,8 @@
 //
 //   DecoderLayer<L>        one layer the decoders run: static constexpr LayerDesc desc (fully connected
 //                          or transposed convolution), float weight[] and bias[] (PyTorch layout), and
-//                          for a transposed convolution forward_weights[] and vjp_weights[] packed per
-//                          output phase (layer_desc.hpp)
+//                          for a transposed convolution forward_weights[], packed per output phase
+//                          (layer_desc.hpp)
 //   NetworkLayer<L>        one layer of any kind of the vocabulary (the encoders also use conv2d and
 //                          pools), with weight[] and bias[] when it has parameters
 //   MaifModel<M>           what Maif<T, M> reads every step: sizes, the joint normalisation q_mean /
@@ -49,9 +49,7 @@ concept DecoderLayer =
     (L::desc.kind == LayerKind::fully_connected || L::desc.kind == LayerKind::conv_transpose2d) &&
     (L::desc.kind != LayerKind::conv_transpose2d || requires {
       { L::forward_weights[0] } -> std::convertible_to<float>;
-      { L::vjp_weights[0] } -> std::convertible_to<float>;
       requires model_detail::extent_of(L::forward_weights) == conv_t_packed_size(L::desc);
-      requires model_detail::extent_of(L::vjp_weights) == conv_t_packed_size(L::desc);
     });
 
 namespace model_detail {
