@@ -4,7 +4,9 @@
 // textbook chain that keeps every layer's output, built from the same layer functions: the same output
 // and the same dz, bit for bit, on both paths, in float and double, on a decoder whose layers take
 // every kept form; the VJP run twice with different cotangents (MAIF's visual action does) gives what a
-// fresh chain gives; and the workspace's size is the schedule's, not the sum of the layers' outputs.
+// fresh chain gives; the workspace's size is the schedule's, not the sum of the layers' outputs; and the
+// sliced sequence (sliced_decoder.hpp), which keeps the bits unit by unit and reads the packed
+// transposed-convolution weights, gives the unsliced reference passes' bits however it is cut.
 #include <doctest/doctest.h>
 
 #include <array>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "maif/kernel/decoder.hpp"
+#include "maif/kernel/sliced_decoder.hpp"
 #include "test_layer_fixtures.hpp"
 
 namespace {
@@ -36,6 +39,13 @@ using R0 = TestLayer<maif::nets::fc({6, 1, 1}, {4, 3, 3}, Activation::relu), 31>
 using R1 = TestLayer<maif::nets::conv_t({4, 3, 3}, 3, 4, 2, 1, Activation::relu), 32>;      // 3 x 6 x 6
 using R2 = TestLayer<maif::nets::conv_t({3, 6, 6}, 1, 4, 2, 1, Activation::identity), 33>;  // 1 x 12 x 12
 using ReluOnly = std::tuple<R0, R1, R2>;
+
+// Odd transposed convolutions (k5 s3 p2: phases with different tap counts; k4 s2 p0) around a kept
+// sigmoid, for the sliced units' reading of the packed weights.
+using O0 = TestLayer<maif::nets::fc({4, 1, 1}, {2, 3, 3}, Activation::relu), 41>;
+using O1 = TestLayer<maif::nets::conv_t({2, 3, 3}, 2, 5, 3, 2, Activation::sigmoid), 42>;  // 2 x 7 x 7
+using O2 = TestLayer<maif::nets::conv_t({2, 7, 7}, 1, 4, 2, 0, Activation::identity), 43>;  // 1 x 16 x 16
+using Odd = std::tuple<O0, O1, O2>;
 
 // Every layer's output kept, cotangents in their own vectors: the chain the schedule replaces.
 template <DecoderPath P, class T, class Layers>
@@ -181,5 +191,45 @@ TEST_CASE("decoder workspace: the ReLU bits' whole-layer loops and the sliced un
     for (std::size_t i = 0; i < n; ++i) expected[i] = y[i] > 0.0f ? dy[i] : 0.0f;
     decoder_detail::apply_relu_bits(whole.data(), n, dy.data());
     CHECK(dy == expected);
+  }
+}
+
+// The sliced sequence (sliced_decoder.hpp) runs its units over the same workspace, keeping each unit's
+// bits or values as it goes and reading the transposed convolutions' packed weights: its output and dz
+// are the unsliced reference passes', bit for bit, however the sequence is cut.
+template <class Layers>
+void check_sliced_against_reference(std::uint32_t slices) {
+  using Shape = DecoderShape<Layers>;
+  using Plan = SlicedDecoderPlan<Layers, 1>;
+  CAPTURE(slices);
+  auto whole = std::make_unique<DecoderWorkspace<float, Layers>>();
+  auto sliced = std::make_unique<DecoderWorkspace<float, Layers>>();
+  const auto z = seeded<float, Shape::input_size>(7, 1.5);
+  const auto dy = seeded<float, Shape::output_size>(8, 1.0);
+  decoder_forward<DecoderPath::reference>(z.data(), *whole);
+  std::copy(dy.begin(), dy.end(), whole->output_cotangent());
+  std::array<float, Shape::input_size> dz_whole{}, dz_sliced{};
+  std::vector<float> g(Shape::output_size);
+  std::copy(whole->output(), whole->output() + Shape::output_size, g.begin());
+  decoder_vjp<DecoderPath::reference>(*whole, dz_whole.data());
+
+  SlicedDecoderCursor cursor{};
+  const auto pixel = [&](std::size_t p, float g_p) {
+    CHECK(std::memcmp(&g_p, &g[p], sizeof g_p) == 0);
+    return dy[p];
+  };
+  for (std::uint32_t k = 0; k < slices; ++k)
+    run_sliced_decoder<float, Layers, 1>(cursor, sliced_decoder_target(Plan::total_work, k, slices), k + 1 == slices,
+                                         z.data(), *sliced, dz_sliced.data(), pixel);
+  CHECK(cursor.stage == Plan::done_stage);
+  CHECK(std::memcmp(sliced->output(), g.data(), sizeof(float) * Shape::output_size) == 0);
+  CHECK(std::memcmp(dz_sliced.data(), dz_whole.data(), sizeof dz_whole) == 0);
+}
+
+TEST_CASE("decoder workspace: the sliced units give the unsliced reference passes' output and dz, bit for bit") {
+  for (std::uint32_t slices : {1u, 3u, 17u, 200u}) {
+    check_sliced_against_reference<Mixed>(slices);
+    check_sliced_against_reference<ReluOnly>(slices);
+    check_sliced_against_reference<Odd>(slices);
   }
 }

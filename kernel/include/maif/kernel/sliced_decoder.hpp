@@ -23,7 +23,9 @@
 // cotangent is summed in the reference loops' order, so a completed sequence gives the same bits as
 // decoder_forward / decoder_vjp<DecoderPath::reference> with the same cotangent (in a build without
 // floating-point contraction, which may fuse the two loops' products differently). Against the fast
-// path it agrees to rounding. Why not the fast path's shifted GEMMs: their blocks are whole phases
+// path it agrees to rounding. The transposed convolutions' weights are read from the fast path's packed
+// array (ConvTGather::packed_tap), so that a fast-path build links one copy of them. Why not the fast
+// path's shifted GEMMs: their blocks are whole phases
 // over all output channels (one block of mvae128's third layer is ~1 M multiply-adds, more than one
 // period's budget), while a unit here is at most one row (mvae128: at most 4,032 multiply-adds). Within
 // a row the interior columns run a fixed tap pattern without bounds checks, the border columns their
@@ -68,6 +70,34 @@ template <class L>
 struct ConvTGather {
   using G = decoder_detail::ConvT<L>;
   static constexpr int forward_max = (G::k + G::s - 1) / G::s;
+  // The units read the fast path's packed weights (layer_desc.hpp), the model's one copy in a fast-path
+  // build: W[ci][co][ky][kx] is forward_weights[pair(co, ci) + packed_tap[ky][kx]] (the tap's phase and
+  // slot, found by inverting conv_t_slot_tap, the packing's own definition). The values are the same,
+  // so the sums are.
+  static constexpr std::size_t slots = static_cast<std::size_t>(conv_t_slots(L::desc));
+  static constexpr std::size_t pair(int co, int ci) { return (static_cast<std::size_t>(co) * G::ci + ci) * slots; }
+  static constexpr std::array<std::array<std::size_t, G::k>, G::k> packed_tap = [] {
+    std::array<std::array<std::size_t, G::k>, G::k> table{};
+    for (int f = 0; f < conv_t_phase_count(L::desc); ++f)
+      for (int t = 0; t < conv_t_slots(L::desc); ++t) {
+        const ConvTTap tap = conv_t_slot_tap(L::desc, f, t);
+        if (tap.ky >= 0)
+          table[tap.ky][tap.kx] = static_cast<std::size_t>(f) * G::co * G::ci * slots + static_cast<std::size_t>(t);
+      }
+    return table;
+  }();
+  static_assert([] {  // every tap (ky, kx) has exactly one slot in exactly one phase
+    std::array<std::array<int, G::k>, G::k> count{};
+    for (int f = 0; f < conv_t_phase_count(L::desc); ++f)
+      for (int t = 0; t < conv_t_slots(L::desc); ++t) {
+        const ConvTTap tap = conv_t_slot_tap(L::desc, f, t);
+        if (tap.ky >= 0) ++count[tap.ky][tap.kx];
+      }
+    for (const auto& row : count)
+      for (int c : row)
+        if (c != 1) return false;
+    return true;
+  }(), "packed tap table");
   // Forward: output row o reads input row i via tap t when o + p - t = s i, 0 <= i < in_extent.
   template <int OutExtent, int InExtent>
   static constexpr std::array<TapList<forward_max>, OutExtent> forward_taps() {
@@ -257,7 +287,8 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
     for (int ci = 0; ci < G::ci; ++ci)
       for (int a = 0; a < rows.count; ++a) {
         const T* x_row = x + (static_cast<std::size_t>(ci) * G::ih + rows.at[a]) * G::iw;
-        const float* w = &L::weight[G::w_index(ci, co, rows.tap[a], 0)];  // w[kx]
+        const float* w = std::data(L::forward_weights) + C::pair(co, ci);
+        const auto& tap = C::packed_tap[rows.tap[a]];  // W(ky, kx) = w[tap[kx]]
         // Each phase's taps unrolled at compile time, their weights held in locals (y_row may alias the
         // weights as far as the compiler knows, so it would reload them after every store).
         [&]<std::size_t... P>(std::index_sequence<P...>) {
@@ -265,7 +296,7 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
               [&] {
                 constexpr auto& f = C::forward_phases[P];
                 [&]<std::size_t... J>(std::index_sequence<J...>) {
-                  const T wv[] = {T(w[f.kx[J]])..., T(0)};
+                  const T wv[] = {T(w[tap[f.kx[J]]])..., T(0)};
                   for (int b = f.b_lo; b < f.b_hi; ++b) {
                     T acc = y_row[G::s * b + f.px];
                     ((acc += wv[J] * x_row[b + f.off[J]]), ...);
@@ -279,7 +310,7 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
           const int ox = C::forward_border[n];
           const auto& cols = C::forward_cols[ox];
           T acc = y_row[ox];
-          for (int j = 0; j < cols.count; ++j) acc += T(w[cols.tap[j]]) * x_row[cols.at[j]];
+          for (int j = 0; j < cols.count; ++j) acc += T(w[tap[cols.tap[j]]]) * x_row[cols.at[j]];
           y_row[ox] = acc;
         }
       }
@@ -313,9 +344,10 @@ std::uint32_t vjp_unit(const T* d, T* dx, std::uint32_t e, Post&& post) {
     for (int co = 0; co < G::co; ++co)
       for (int a = 0; a < rows.count; ++a) {
         const T* d_row = d + (static_cast<std::size_t>(co) * G::oh + rows.at[a]) * G::ow;
-        const float* w = &L::weight[G::w_index(ci, co, rows.tap[a], 0)];  // w[kx]
+        const float* w = std::data(L::forward_weights) + C::pair(co, ci);
+        const auto& tap = C::packed_tap[rows.tap[a]];  // W(ky, kx) = w[tap[kx]]
         [&]<std::size_t... K>(std::index_sequence<K...>) {  // the k taps unrolled, weights in locals
-          const T wv[] = {T(w[K])...};
+          const T wv[] = {T(w[tap[K]])...};
           for (int ix = C::vjp_lo; ix < C::vjp_hi; ++ix) {
             const T* src = d_row + (ix * G::s - G::p);
             T acc = dx_row[ix];
@@ -327,7 +359,7 @@ std::uint32_t vjp_unit(const T* d, T* dx, std::uint32_t e, Post&& post) {
           const int ix = C::vjp_border[n];
           const auto& cols = C::vjp_cols[ix];
           T acc = dx_row[ix];
-          for (int j = 0; j < cols.count; ++j) acc += T(w[cols.tap[j]]) * d_row[cols.at[j]];
+          for (int j = 0; j < cols.count; ++j) acc += T(w[tap[cols.tap[j]]]) * d_row[cols.at[j]];
           dx_row[ix] = acc;
         }
       }
