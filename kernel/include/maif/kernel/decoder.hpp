@@ -40,21 +40,6 @@ struct DecoderShape {
   static constexpr std::size_t input_size = layer<0>::desc.in.size();
   static constexpr std::size_t output_size = layer<count - 1>::desc.out.size();
 
-  // values_offset[i]: where layer i's output starts in the workspace's value array.
-  static constexpr std::array<std::size_t, count + 1> values_offset = [] {
-    std::array<std::size_t, count + 1> o{};
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-      ((o[I + 1] = o[I] + layer<I>::desc.out.size()), ...);
-    }(std::make_index_sequence<count>{});
-    return o;
-  }();
-  static constexpr std::size_t max_activation = [] {
-    std::size_t m = input_size;
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-      ((m = layer<I>::desc.out.size() > m ? layer<I>::desc.out.size() : m), ...);
-    }(std::make_index_sequence<count>{});
-    return m;
-  }();
   static constexpr std::size_t max_scratch = [] {
     std::size_t m = 1;
     [&]<std::size_t... I>(std::index_sequence<I...>) {
@@ -150,7 +135,7 @@ struct DecoderWorkspace {
   T* output_cotangent() { return buffer(Schedule::buffer_of(Schedule::last)); }  // where the VJP reads dL/d(output)
   T* buffer(std::size_t b) { return b == 0 ? buffer0.data() : buffer1.data(); }
   const T* buffer(std::size_t b) const { return b == 0 ? buffer0.data() : buffer1.data(); }
-  // Where layer I's output goes and where its input comes from (z for layer 0: nullptr here).
+  // Where layer I's output goes, and where its input comes from (the decoder input z for layer 0).
   template <std::size_t I>
   T* layer_output() {
     if constexpr (I == Schedule::last) {
