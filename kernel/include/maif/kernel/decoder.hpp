@@ -77,9 +77,11 @@ constexpr std::size_t relu_bit_words(std::size_t values) {
 constexpr std::size_t relu_bit_word(std::size_t i) { return i / relu_bit_block * relu_bit_lanes + i % relu_bit_lanes; }
 constexpr unsigned relu_bit_shift(std::size_t i) { return static_cast<unsigned>(i / relu_bit_lanes % 32); }
 
-// Where each layer's output goes and what the VJP keeps of it (header comment).
+// The two ping-pong buffers both decoder workspaces (this one and quantized_decoder.hpp's) run on:
+// layer i's output (or, for the last layer, its cotangent) in buffer i mod 2, so buffer b holds the
+// largest output of the layers of parity b.
 template <class Layers>
-struct DecoderSchedule {
+struct PingPongBuffers {
   using Shape = DecoderShape<Layers>;
   static constexpr std::size_t count = Shape::count, last = Shape::count - 1;
   static constexpr std::size_t buffer_of(std::size_t layer) { return layer % 2; }
@@ -92,6 +94,14 @@ struct DecoderSchedule {
     }(std::make_index_sequence<count>{});
     return b;
   }();
+};
+
+// Where each layer's output goes and what the VJP keeps of it (header comment).
+template <class Layers>
+struct DecoderSchedule : PingPongBuffers<Layers> {
+  using Base = PingPongBuffers<Layers>;
+  using typename Base::Shape;
+  using Base::count, Base::last;
   template <std::size_t I>
   static constexpr Activation activation = Shape::template layer<I>::desc.activation;
   // Layer I < last keeps one bit per output (ReLU) or its values (sigmoid, tanh_relu: act' needs y);

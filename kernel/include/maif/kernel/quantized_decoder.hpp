@@ -47,19 +47,10 @@ concept QuantizedDecoderLayers = DecoderLayers<Tuple> && quantized_detail::quant
 
 // Where the forward pass puts each layer's output and its ReLU bits (header comment).
 template <QuantizedDecoderLayers Layers>
-struct QuantizedDecoderSchedule {
-  using Shape = DecoderShape<Layers>;
-  static constexpr std::size_t count = Shape::count;
-  static constexpr std::size_t buffer_of(std::size_t layer) { return layer % 2; }
-  static constexpr std::array<std::size_t, 2> buffer_size = [] {
-    std::array<std::size_t, 2> b{1, 1};
-    [&]<std::size_t... I>(std::index_sequence<I...>) {
-      ((b[I % 2] = Shape::template layer<I>::desc.out.size() > b[I % 2] ? Shape::template layer<I>::desc.out.size()
-                                                                           : b[I % 2]),
-       ...);
-    }(std::make_index_sequence<count>{});
-    return b;
-  }();
+struct QuantizedDecoderSchedule : PingPongBuffers<Layers> {  // buffer_of, buffer_size (decoder.hpp)
+  using Base = PingPongBuffers<Layers>;
+  using typename Base::Shape;
+  using Base::count;
   template <std::size_t I>
   static constexpr bool relu = Shape::template layer<I>::desc.activation == Activation::relu;
   // bits_offset[i]: the first 32-bit word of layer i's bits (ReLU layers only; others take none).
