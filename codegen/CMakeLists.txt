@@ -1,7 +1,7 @@
 # maif-codegen: safetensors weights -> one C++ header with the decoders' weights baked in (see
 # maif_codegen.cpp). maif-random-model: a seeded randomly initialised model file, the fixture that the
 # tests and benchmarks compile until trained weights exist.
-add_executable(maif-codegen maif_codegen.cpp quantize.cpp)
+add_executable(maif-codegen maif_codegen.cpp quantize.cpp int16_rows.cpp)
 target_link_libraries(maif-codegen PRIVATE maif_warnings maif_nets CLI11::CLI11)
 set_target_properties(maif-codegen PROPERTIES EXPORT_NAME codegen)
 
@@ -33,6 +33,10 @@ maif_generate_model(TARGET maif_model_fixture32_q8 NAME fixture32_q8 QUANTIZE in
 if(MAIF_KERNEL_ONLY)
   return()
 endif()
+# fixture32 with every decoder FC layer as int16 rows (maif-codegen --fc-int16-rows 1): tests/maif's
+# int16-rows checks.
+maif_generate_model(TARGET maif_model_fixture32_rows NAME fixture32_rows FC_INT16_ROWS 1
+                    WEIGHTS ${MAIF_DATA_DIR}/golden/fixture32.safetensors)
 
 # Randomly initialised models of both architectures: what the kernel's tests and maif-bench compile.
 maif_random_model(TARGET maif_model_mvae128_random NAME mvae128_random ARCHITECTURE mvae128 SEED 20211)

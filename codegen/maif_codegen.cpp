@@ -1,4 +1,5 @@
 // maif-codegen --weights W.safetensors --out DIR [--name IDENT] [--quantize int16|int8[,int8|int16]]
+//              [--fc-int16-rows N]
 //
 // Turns a trained MVAE into the whole model the MAIF controller runs, as C++ with the weights baked in
 // as read-only arrays (TFLite Micro's split): DIR/IDENT.hpp declares it, DIR/IDENT.cpp defines the
@@ -23,6 +24,12 @@
 // Values are printed as C hex-float literals (%a), which round-trip bit for bit. The header holds only
 // declarations and the small constants, so including it costs about a parse; the big arrays are
 // compiled once, in IDENT.cpp. IDENT defaults to the architecture name; it must be a C++ identifier.
+//
+// --fc-int16-rows N (default 0 = off): a decoder FC layer of at least N weights also gets row_weights[]
+// (int16) and row_scale[] (a power of two per row), which the float fast path reads in place of weight[]
+// (int16_rows.hpp). For a firmware image that must fit its flash: mvae128's FC 256 -> 2048 is 2 MiB as
+// float, 1 MiB as int16 rows (--gc-sections drops the unread float array). Off by default: the host
+// build's step is no faster with it and the shipped model's figures are the float weights'.
 //
 // --quantize int16|int8 adds the integer form the fixed-point MAIF runs (quantize.hpp): per decoder
 // layer qweight[] (int16_t or int8_t, PyTorch layout), weight_shift[] (a power-of-two scale per output
@@ -51,6 +58,7 @@
 #include "maif/nets/model_io.hpp"
 #include "maif/nets/network.hpp"
 #include "maif/nets/sha256.hpp"
+#include "int16_rows.hpp"
 #include "quantize.hpp"
 
 namespace {
@@ -170,8 +178,20 @@ void emit_tuple_alias(std::ostream& h, const char* alias, const std::vector<std:
   h << ">;\n";
 }
 
+// A decoder FC layer's int16 rows (int16_rows.hpp) and their per-row power-of-two scales.
+void emit_int16_rows(std::ostream& h, std::ostream& c, const LayerDesc& l, const std::vector<float>& weight,
+                     const std::string& qualified) {
+  const maif::codegen::Int16Rows r = maif::codegen::int16_rows(weight, l.out.size(), l.in.size());
+  h << "    // int16 rows (maif/kernel/int16_rows.hpp): weight[o][i] ~= row_weights[o * in + i] * row_scale[o], a\n"
+    << "    // power of two per row; the fast path reads these, the reference path weight[]\n";
+  h << "    alignas(64) static const std::int16_t row_weights[" << r.weights.size() << "];\n";
+  declare_array(h, "    ", "row_scale", r.scale.size());
+  define_int_array(c, "std::int16_t", qualified + "row_weights", r.weights);
+  define_array(c, qualified + "row_scale", r.scale);
+}
+
 void emit_network(std::ostream& h, std::ostream& c, const Input& in, const NetworkDesc& net, const std::string& ident,
-                  const char* alias, bool packed, int quantize_bits = 0) {
+                  const char* alias, bool packed, int quantize_bits = 0, std::size_t int16_rows_from = 0) {
   std::vector<std::string> layer_structs;
   for (std::size_t i = 0; i < net.count; ++i) {
     const LayerDesc& l = net[i];
@@ -195,6 +215,8 @@ void emit_network(std::ostream& h, std::ostream& c, const Input& in, const Netwo
         declare_array(h, "    ", "forward_weights", forward.size());
         define_array(c, qualified + "forward_weights", forward);
       }
+      if (packed && l.kind == LayerKind::fully_connected && int16_rows_from > 0 && weight.size() >= int16_rows_from)
+        emit_int16_rows(h, c, l, weight, qualified);
       if (quantize_bits) emit_quantized(h, c, l, weight, bias, qualified, quantize_bits);
     }
     h << "  };\n";
@@ -244,7 +266,7 @@ struct Generated {
 };
 
 Generated generate(const Input& in, const std::string& ident, const std::string& source_name,
-                   const std::vector<int>& quantize) {
+                   const std::vector<int>& quantize, std::size_t int16_rows_from) {
   const int quantize_bits = quantize.empty() ? 0 : quantize.front();
   const Architecture& a = in.model.model.arch;
   const Normalisation& s = in.model.normalisation;
@@ -330,8 +352,8 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
     define_int_array(c, "std::int32_t", ident + "::sigma_v_q30", var_q30);
     define_int_array(c, "std::int32_t", ident + "::sigma_v_sqrt_q30", sqrt_q30);
   }
-  emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true, quantize_bits);
-  emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true, quantize_bits);
+  emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true, quantize_bits, int16_rows_from);
+  emit_network(h, c, in, a.proprio_decoder, ident, "proprio_decoder", true, quantize_bits, int16_rows_from);
   emit_network(h, c, in, a.visual_encoder, ident, "visual_encoder", false);
   emit_network(h, c, in, a.proprio_encoder, ident, "proprio_encoder", false);
   h << "};\n\n";
@@ -377,6 +399,12 @@ int main(int argc, char** argv) {
                  "each further width as a derived model IDENT_q8 / IDENT_q16")
       ->delimiter(',')
       ->check(CLI::IsMember({"int16", "int8"}));
+  std::size_t int16_rows_from = 0;
+  app.add_option("--fc-int16-rows", int16_rows_from,
+                 "decoder FC layers with at least this many weights also carry them as int16 rows with a "
+                 "power-of-two scale per row, which the fast path reads (half the flash; int16_rows.hpp); "
+                 "0 (the default) turns it off")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     const Input in = read_input(weights);
@@ -394,7 +422,8 @@ int main(int argc, char** argv) {
       }
       quantize_bits.push_back(bits);
     }
-    const Generated g = generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits);
+    const Generated g =
+        generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits, int16_rows_from);
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) {

@@ -6,15 +6,18 @@
 #   MAIF_C_TARGET          the C interface's core library (maif_c / maif::c)
 #   MAIF_C_ABI_SOURCE_DIR  the directory holding maif_c_model.cpp and c_abi_common.hpp
 
-# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors [QUANTIZE int16|int8|int16,int8])
+# maif_generate_model(TARGET target NAME ident WEIGHTS file.safetensors [QUANTIZE int16|int8|int16,int8]
+#                     [FC_INT16_ROWS n])
 # Regenerates <build>/generated/<ident>/maif/model/<ident>.{hpp,cpp} whenever the weights file or
 # maif-codegen changes, and defines the library `target`: the model's one object file (the .cpp holds
 # every weight) plus the include path through which a consumer includes "maif/model/<ident>.hpp"
 # (struct maif::model::<ident>, the MAIF kernel's Model argument). Link it; never compile the .cpp twice.
 # QUANTIZE adds the integer decoder weights of the fixed-point MAIF (maif-codegen --quantize); a second
 # width (int16,int8) adds the derived struct <ident>_q8 with the other integer weights, same header.
+# FC_INT16_ROWS n: decoder FC layers of at least n weights also carry int16 rows, which the float fast
+# path reads (maif-codegen --fc-int16-rows; maif/kernel/int16_rows.hpp): for a firmware flash budget.
 function(maif_generate_model)
-  cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS;QUANTIZE" "" ${ARGN})
+  cmake_parse_arguments(M "" "TARGET;NAME;WEIGHTS;QUANTIZE;FC_INT16_ROWS" "" ${ARGN})
   if(NOT M_TARGET OR NOT M_NAME OR NOT M_WEIGHTS)
     message(FATAL_ERROR "maif_generate_model needs TARGET, NAME and WEIGHTS")
   endif()
@@ -25,6 +28,9 @@ function(maif_generate_model)
   set(quantize_args "")
   if(M_QUANTIZE)
     set(quantize_args --quantize ${M_QUANTIZE})
+  endif()
+  if(M_FC_INT16_ROWS)
+    list(APPEND quantize_args --fc-int16-rows ${M_FC_INT16_ROWS})
   endif()
   set(include_dir ${CMAKE_BINARY_DIR}/generated/${M_NAME})
   set(header ${include_dir}/maif/model/${M_NAME}.hpp)

@@ -42,9 +42,13 @@ add_test(NAME m7_consumer_package
 # Opt-in (-DMAIF_M7_MVAE128=ON, needs data/weights/mvae128.safetensors): the shipped mvae128 MAIF's
 # instructions per control period under QEMU, joint-only, unsliced and sliced (m7_mvae128_main.cpp); a
 # measurement, not in the CI's M7 stage (its cross-compile of the 2.6 MB of weights takes about a minute).
+# MAIF_M7_MVAE128_FC_INT16_ROWS=N generates the model with maif-codegen --fc-int16-rows N (262144: the
+# FC 256 -> 2048 as int16 rows, 1 MiB instead of 2), for the flash figure of a 2 MB part.
 option(MAIF_M7_MVAE128 "Cortex-M7 image measuring the shipped mvae128 MAIF per control period" OFF)
+set(MAIF_M7_MVAE128_FC_INT16_ROWS "" CACHE STRING "maif-codegen --fc-int16-rows for the mvae128 M7 image (empty: off)")
 if(MAIF_M7_MVAE128)
-  maif_generate_model(TARGET maif_m7_model_mvae128 NAME mvae128 WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors)
+  maif_generate_model(TARGET maif_m7_model_mvae128 NAME mvae128 WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors
+                      FC_INT16_ROWS "${MAIF_M7_MVAE128_FC_INT16_ROWS}")
   add_executable(maif_m7_mvae128 m7_mvae128_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
   target_link_libraries(maif_m7_mvae128 PRIVATE maif_m7_model_mvae128 maif_warnings)
   target_include_directories(maif_m7_mvae128 PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)

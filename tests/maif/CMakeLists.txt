@@ -6,6 +6,7 @@
 # (maif_kernel_fast: -O3 -march=MAIF_KERNEL_MARCH), so that the vector path maif-bench times is the one
 # tested here; maif_model_tests below runs the same kernel built with the default flags.
 maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_decoder_workspace.cpp test_model_contract.cpp
+  test_int16_rows.cpp
   LIBS maif_kernel_fast maif_nets_architecture
   LABELS sanitize FILE_BY_FILE)
 # Its bit-for-bit comparison of two call sites of the same activation derivative (1 - y^2 of tanh_relu)
@@ -22,8 +23,12 @@ target_link_libraries(maif_no_exceptions_maif PRIVATE maif_warnings maif_model_m
 # 35 s sanitizer run, plus their build); the same kernel templates run under the sanitizers on the
 # small fixtures of maif_layer_tests (every layer kind, both paths, the MAIF step).
 maif_add_doctest(NAME maif_model_tests FILE_BY_FILE
-  SOURCES test_decoder_vs_trainer.cpp test_maif_step.cpp test_no_exceptions_maif.cpp
-  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_model_fixture32p_random maif_model_fixture32pn_random maif_model_fixture32ps_random maif_no_exceptions_maif)
+  SOURCES test_decoder_vs_trainer.cpp test_maif_step.cpp test_no_exceptions_maif.cpp test_int16_rows.cpp
+  LIBS maif_nets maif_model_mvae128_random maif_model_paper_random maif_model_fixture32p_random maif_model_fixture32pn_random maif_model_fixture32ps_random maif_no_exceptions_maif
+       maif_model_fixture32 maif_model_fixture32_rows)
+# test_int16_rows.cpp runs in both: here with the default flags (the generic fast loops) and fixture32's
+# generated rows (maif-codegen --fc-int16-rows 1), in maif_layer_tests with the real-time flags (the vector kernels).
+target_compile_definitions(maif_model_tests PRIVATE MAIF_INT16_ROWS_MODELS=1)
 
 maif_add_doctest(NAME maif_codegen_tests SOURCES test_codegen.cpp LIBS maif_nets nlohmann_json::nlohmann_json)
 target_compile_definitions(maif_codegen_tests PRIVATE MAIF_CODEGEN_EXE="$<TARGET_FILE:maif-codegen>")

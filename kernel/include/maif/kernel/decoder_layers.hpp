@@ -9,6 +9,11 @@
 //   static const float forward_weights[];    transposed convolutions only: the same weights packed
 //                                            per output phase (layer_desc.hpp), which the fast path's
 //                                            forward reads as is and its VJP transposed (one copy)
+//   static const std::int16_t row_weights[]; optional, fully connected only: the weights as int16 rows,
+//   static const float row_scale[];          weight[o][i] ~= row_weights[o * in + i] * row_scale[o] with
+//                                            row_scale[o] a power of two (maif-codegen --fc-int16-rows;
+//                                            int16_rows.hpp). When present, the fast path reads these and
+//                                            not weight[]: half the flash of a big layer.
 // Activations are CHW, contiguous. Supported kinds: fully_connected and conv_transpose2d (what both
 // decoders use); activations identity, relu, sigmoid, tanh_relu. The arrays need not be constexpr:
 // a generated model defines them once, in its own object file.
@@ -37,6 +42,10 @@
 //              again a gather, no scatter, reading the forward's packed weights transposed (strides, not a second copy).
 //              Sums run in a different order than the reference, so results agree to rounding.
 // Both run in the scalar T (float, double, or a fixed-point type: weights enter as T(w)); no heap.
+// With int16 rows the fast path computes exactly the layer whose weights are row_weights * row_scale
+// (the scale is a power of two, so scaling a product or a sum by it is exact): the same bits as the
+// fast path over those dequantised float weights, and within the rows' rounding (half a step of
+// row_scale per weight) of the reference over weight[].
 // The fast path works in a caller-owned scratch array of fast_scratch_size<L>() values.
 #include <array>
 #include <cmath>
@@ -45,6 +54,7 @@
 #include <utility>
 
 #include "maif/kernel/decoder_vector.hpp"
+#include "maif/kernel/int16_rows.hpp"
 #include "maif/kernel/layer_desc.hpp"
 
 namespace maif::kernel {
@@ -125,6 +135,11 @@ constexpr void check_packed_layer() {
   check_layer<L>();
   if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
     static_assert(layer_extent(L::forward_weights) == conv_t_packed_size(L::desc), "packed weight count");
+  }
+  if constexpr (Int16RowLayer<L>) {
+    static_assert(L::desc.kind == LayerKind::fully_connected, "int16 rows are for fully connected layers");
+    static_assert(layer_extent(L::row_weights) == L::desc.weight_count(), "int16 row weight count");
+    static_assert(layer_extent(L::row_scale) == L::desc.out.size(), "one scale per row");
   }
 }
 
@@ -429,8 +444,9 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
     if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
-      decoder_detail::fc_dot_vector<in, out>(std::data(L::weight), x, y);
-      for (std::size_t o = 0; o < out; ++o) y[o] = decoder_detail::activate_fast<A>(y[o] + L::bias[o]);
+      decoder_detail::fc_dot_vector<in, out>(fast_fc_weights<L>(), x, y);
+      for (std::size_t o = 0; o < out; ++o)
+        y[o] = decoder_detail::activate_fast<A>(scale_fc_row<T, L>(y[o], o) + L::bias[o]);
       return;
     }
 #endif
@@ -438,7 +454,7 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
     // a single running sum is a serial dependency chain the compiler may not reorder.
     constexpr std::size_t lanes = 16, whole = in / lanes * lanes;
     for (std::size_t o = 0; o < out; ++o) {
-      const float* w = &L::weight[o * in];
+      const auto* w = fast_fc_weights<L>() + o * in;
       T part[lanes];
       for (std::size_t l = 0; l < lanes; ++l) part[l] = T(0);
       for (std::size_t i = 0; i < whole; i += lanes)
@@ -446,7 +462,7 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
       T acc = T(0);
       for (std::size_t i = whole; i < in; ++i) acc += T(w[i]) * x[i];
       for (std::size_t l = 0; l < lanes; ++l) acc += part[l];
-      y[o] = decoder_detail::activate<A>(acc + T(L::bias[o]));
+      y[o] = decoder_detail::activate<A>(scale_fc_row<T, L>(acc, o) + T(L::bias[o]));
     }
   } else {
     using G = decoder_detail::ConvT<L>;
@@ -482,7 +498,11 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
     if constexpr (std::is_same_v<T, float> && decoder_detail::unpinned_float_kernels) {
-      decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), d, dx);
+      if constexpr (Int16RowLayer<L>) {
+        decoder_detail::fc_vjp_vector<in, out>(std::data(L::row_weights), d, dx, std::data(L::row_scale));
+      } else {
+        decoder_detail::fc_vjp_vector<in, out>(std::data(L::weight), d, dx);
+      }
       return;
     }
 #endif
@@ -493,9 +513,10 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
     for (std::size_t i = 0; i < in; ++i) dx[i] = T(0);
     constexpr std::size_t rows = 4, whole_rows = out / rows * rows;
     for (std::size_t o = 0; o < whole_rows; o += rows) {
-      const float* w0 = &L::weight[o * in];
-      const float *w1 = w0 + in, *w2 = w1 + in, *w3 = w2 + in;
-      const T d0 = d[o], d1 = d[o + 1], d2 = d[o + 2], d3 = d[o + 3];
+      const auto* w0 = fast_fc_weights<L>() + o * in;
+      const auto *w1 = w0 + in, *w2 = w1 + in, *w3 = w2 + in;
+      const T d0 = scale_fc_row<T, L>(d[o], o), d1 = scale_fc_row<T, L>(d[o + 1], o + 1);
+      const T d2 = scale_fc_row<T, L>(d[o + 2], o + 2), d3 = scale_fc_row<T, L>(d[o + 3], o + 3);
       for (std::size_t i = 0; i < in; ++i) {
         T acc = dx[i];
         acc += T(w0[i]) * d0;
@@ -506,8 +527,8 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
       }
     }
     for (std::size_t o = whole_rows; o < out; ++o) {
-      const float* w = &L::weight[o * in];
-      const T d_o = d[o];
+      const auto* w = fast_fc_weights<L>() + o * in;
+      const T d_o = scale_fc_row<T, L>(d[o], o);
       for (std::size_t i = 0; i < in; ++i) dx[i] += T(w[i]) * d_o;
     }
   } else {

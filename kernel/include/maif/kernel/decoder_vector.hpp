@@ -13,6 +13,7 @@
 #include <array>
 #include <bit>
 #include <cstddef>
+#include <cstdint>
 
 namespace maif::kernel::decoder_detail {
 
@@ -68,6 +69,12 @@ inline constexpr int max_accumulators = 2 * max_output_block;
 // ran ~4x slower there than on AMD Zen, whose tuning moves 64 bytes at once. Same arithmetic either way.
 inline float_vector load_vector(const float* p) { return *reinterpret_cast<const float_vector*>(p); }
 inline void store_vector(float* p, float_vector v) { *reinterpret_cast<float_vector*>(p) = v; }
+// float_lanes int16 weights (int16_rows.hpp), converted exactly to float (vpmovsxwd + vcvtdq2ps).
+typedef std::int16_t int16_vector
+    __attribute__((vector_size(float_lanes * sizeof(std::int16_t)), aligned(alignof(std::int16_t)), __may_alias__));
+inline float_vector load_vector(const std::int16_t* p) {
+  return __builtin_convertvector(*reinterpret_cast<const int16_vector*>(p), float_vector);
+}
 // w in every lane. Not float_vector{} + w: x + 0 is not x for x = -0, so the compiler keeps a scalar add
 // on the FMA ports before every broadcast; x - 0 is x for every x (round to nearest), so this folds to a
 // plain broadcast, which the FMA can take from memory. (The products differ only in the sign of a zero
@@ -238,9 +245,10 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
 inline constexpr std::size_t fc_partial_sums = 16;
 
 // sums[o] = w[o * IN .. o * IN + IN) . x for o < OUT, in the generic loop's order: R rows at a time
-// (R independent FMA chains per partial-sum vector), x loaded once per R rows.
-template <std::size_t IN, std::size_t OUT>
-inline void fc_dot_vector(const float* w, const float* x, float* sums) {
+// (R independent FMA chains per partial-sum vector), x loaded once per R rows. W is float or int16
+// (int16 rows, int16_rows.hpp: the caller scales each sum).
+template <std::size_t IN, std::size_t OUT, class W>
+inline void fc_dot_vector(const W* w, const float* x, float* sums) {
   constexpr std::size_t lanes = float_lanes, P = fc_partial_sums, LV = P / lanes, whole = IN / P * P;
   static_assert(P % lanes == 0, "the partial sums fill whole vectors");
   constexpr std::size_t R = [] {
@@ -266,7 +274,7 @@ inline void fc_dot_vector(const float* w, const float* x, float* sums) {
       float part[P];
       for (std::size_t v = 0; v < LV; ++v) store_vector(part + v * lanes, acc[r][v]);
       float s = 0.0f;
-      for (std::size_t i = whole; i < IN; ++i) s += w[(o0 + r) * IN + i] * x[i];
+      for (std::size_t i = whole; i < IN; ++i) s += static_cast<float>(w[(o0 + r) * IN + i]) * x[i];
       for (std::size_t l = 0; l < P; ++l) s += part[l];
       sums[o0 + r] = s;
     }
@@ -275,9 +283,10 @@ inline void fc_dot_vector(const float* w, const float* x, float* sums) {
 
 // dx[i] = sum_o d[o] w[o * IN + i] for i < IN, rows in ascending o: dx held in registers, C vectors
 // at a time. Rows with d[o] == 0 (a ReLU unit that was off) are skipped and their weights not even
-// read: adding the zero products would not change any sum, which starts at +0.
-template <std::size_t IN, std::size_t OUT>
-inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
+// read: adding the zero products would not change any sum, which starts at +0. With int16 rows
+// (row_scale given) row o is multiplied by d[o] row_scale[o], exactly d[o] times the dequantised row.
+template <std::size_t IN, std::size_t OUT, class W>
+inline void fc_vjp_vector(const W* w, const float* d, float* dx, const float* row_scale = nullptr) {
   constexpr std::size_t lanes = float_lanes, V = IN / lanes;
   constexpr std::size_t C = [] {
     std::size_t c = static_cast<std::size_t>(max_accumulators);
@@ -290,8 +299,8 @@ inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
     for (std::size_t c = 0; c < C; ++c) acc[c] = float_vector{};
     for (std::size_t o = 0; o < OUT; ++o) {
       if (d[o] == 0.0f) continue;
-      const float_vector dv = broadcast(d[o]);
-      const float* row = w + o * IN + v0 * lanes;
+      const float_vector dv = broadcast(row_scale ? d[o] * row_scale[o] : d[o]);
+      const W* row = w + o * IN + v0 * lanes;
 #pragma GCC unroll 16
       for (std::size_t c = 0; c < C; ++c) acc[c] += load_vector(row + c * lanes) * dv;
     }
@@ -300,7 +309,7 @@ inline void fc_vjp_vector(const float* w, const float* d, float* dx) {
   }
   for (std::size_t i = V * lanes; i < IN; ++i) {
     float s = 0.0f;
-    for (std::size_t o = 0; o < OUT; ++o) s += w[o * IN + i] * d[o];
+    for (std::size_t o = 0; o < OUT; ++o) s += static_cast<float>(w[o * IN + i]) * (row_scale ? d[o] * row_scale[o] : d[o]);
     dx[i] = s;
   }
 }

@@ -6,7 +6,8 @@
 //   DecoderLayer<L>        one layer the decoders run: static constexpr LayerDesc desc (fully connected
 //                          or transposed convolution), float weight[] and bias[] (PyTorch layout), and
 //                          for a transposed convolution forward_weights[], packed per output phase
-//                          (layer_desc.hpp)
+//                          (layer_desc.hpp); optionally, for a fully connected layer, int16 rows
+//                          row_weights[] / row_scale[] that the fast path reads (int16_rows.hpp)
 //   NetworkLayer<L>        one layer of any kind of the vocabulary (the encoders also use conv2d and
 //                          pools), with weight[] and bias[] when it has parameters
 //   MaifModel<M>           what Maif<T, M> reads every step: sizes, the joint normalisation q_mean /

@@ -24,7 +24,10 @@
 // decoder_forward / decoder_vjp<DecoderPath::reference> with the same cotangent (in a build without
 // floating-point contraction, which may fuse the two loops' products differently). Against the fast
 // path it agrees to rounding. The transposed convolutions' weights are read from the fast path's packed
-// array (ConvTGather::packed_tap), so that a fast-path build links one copy of them. Why not the fast
+// array (ConvTGather::packed_tap), so that a fast-path build links one copy of them; a fully connected
+// layer with int16 rows (int16_rows.hpp) is read from those, as the fast path reads it, and so computes
+// the dequantised rows' layer (the forward adds the bias after the scaled dot product, not before: the
+// reference's bits only up to that order and the rows' rounding). Why not the fast
 // path's shifted GEMMs: their blocks are whole phases
 // over all output channels (one block of mvae128's third layer is ~1 M multiply-adds, more than one
 // period's budget), while a unit here is at most one row (mvae128: at most 4,032 multiply-adds). Within
@@ -270,10 +273,17 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
   constexpr auto A = L::desc.activation;
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size();
-    const float* w = &L::weight[static_cast<std::size_t>(e) * in];
-    T acc = T(L::bias[e]);
-    for (std::size_t i = 0; i < in; ++i) acc += T(w[i]) * x[i];
-    y[e] = decoder_detail::activate<A>(acc);
+    const auto* w = fast_fc_weights<L>() + static_cast<std::size_t>(e) * in;
+    if constexpr (Int16RowLayer<L>) {
+      // Int16 rows (int16_rows.hpp): the dot product from 0, scaled (exactly), then the bias.
+      T acc = T(0);
+      for (std::size_t i = 0; i < in; ++i) acc += T(w[i]) * x[i];
+      y[e] = decoder_detail::activate<A>(scale_fc_row<T, L>(acc, e) + T(L::bias[e]));
+    } else {
+      T acc = T(L::bias[e]);
+      for (std::size_t i = 0; i < in; ++i) acc += T(w[i]) * x[i];
+      y[e] = decoder_detail::activate<A>(acc);
+    }
     return static_cast<std::uint32_t>(in);
   } else {
     using C = ConvTGather<L>;
@@ -328,8 +338,10 @@ template <class T, class L, class Post>
 std::uint32_t vjp_unit(const T* d, T* dx, std::uint32_t e, Post&& post) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    const auto* w = fast_fc_weights<L>();
     T acc = T(0);
-    for (std::size_t o = 0; o < out; ++o) acc += T(L::weight[o * in + e]) * d[o];
+    // With int16 rows, (q d) row_scale is exactly (q row_scale) d rounded once: a power-of-two scale.
+    for (std::size_t o = 0; o < out; ++o) acc += scale_fc_row<T, L>(T(w[o * in + e]) * d[o], o);
     dx[e] = post(std::size_t{e}, acc);
     return static_cast<std::uint32_t>(out);
   } else {
