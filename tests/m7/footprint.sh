@@ -40,12 +40,15 @@ arm-none-eabi-nm -S -C --radix=d "$work/weights.o" | awk -v name="$name" '
     if (sym ~ /_q8::/ && sym ~ /::qweight$|::qbias$|::weight_shift$/) { q8 += size; next }
     if (sym ~ /::qweight$|::qbias$|::weight_shift$|::qforward|::qvjp/) { q += size; next }
     if (sym ~ /::forward_weights$|::vjp_weights$/) { packed += size; next }
+    if (sym ~ /::row_weights$|::row_scale$/) { rows += size; next }
     if (sym ~ /::weight$|::bias$/) { if (sym ~ /dec_v_0::|dec_q_/ || sym ~ /::bias$/) fc += size; else convt += size; next }
     if (sym ~ /sigma_v/) { sigma += size; next }
     other += size }
   END {
     printf "%s weights (KB): FC weights+biases %.1f, conv-t PyTorch layout %.1f, conv-t packed %.1f, sigma_v tables %.1f, encoders %.1f, other %.1f\n",
       name, fc/1024, convt/1024, packed/1024, sigma/1024, encoders/1024, other/1024
+    if (rows > 0)
+      printf "%s FC int16 rows (KB, read by the fast path in place of those FC layers float weights): %.1f\n", name, rows/1024
     if (q + q30 > 0)
       printf "%s integer path arrays (KB): int16 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q/1024, q30/1024, (q + q30)/1024
     if (q8 > 0)

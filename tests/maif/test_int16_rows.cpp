@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <vector>
 
@@ -123,7 +124,10 @@ void check_sliced_units() {
   for (std::size_t o = 0; o < out; ++o) CHECK(std::fabs(y_sliced[o] - y_ref[o]) <= 1e-6f * scale);
   maif::kernel::layer_input_vjp_reference<float, Twin>(dy.data(), dx_ref.data());
   const auto identity = [](std::size_t, float v) { return v; };
-  for (std::uint32_t e = 0; e < in; ++e) maif::kernel::sliced_detail::vjp_unit<float, L>(dy.data(), dx_sliced.data(), e, identity);
+  std::vector<float> dy_scaled(out);  // a sliced FC VJP unit over int16 rows reads d[o] row_scale[o]
+  for (std::size_t o = 0; o < out; ++o) dy_scaled[o] = dy[o] * L::row_scale[o];
+  for (std::uint32_t e = 0; e < in; ++e)
+    maif::kernel::sliced_detail::vjp_unit<float, L>(dy_scaled.data(), dx_sliced.data(), e, identity);
   float dscale = 0;
   for (float v : dx_ref) dscale = std::fmax(dscale, std::fabs(v));
   for (std::size_t i = 0; i < in; ++i) CHECK(std::fabs(dx_sliced[i] - dx_ref[i]) <= 1e-6f * dscale);
@@ -176,6 +180,36 @@ TEST_CASE("int16 rows of a generated model: power-of-two scales, half a step fro
                 "off by default");
   check_generated_rows<First>();
   check_generated_rows<std::tuple_element_t<0, Rows::proprio_decoder>>();
+}
+
+TEST_CASE("int16 rows: a sliced visual sequence gives the unsliced fast path's dz to rounding (fixture32 with rows)") {
+  using namespace maif::kernel;
+  using Layers = maif::model::fixture32_rows::visual_decoder;
+  using Shape = DecoderShape<Layers>;
+  auto ws = std::make_unique<DecoderWorkspace<float, Layers>>();
+  std::array<float, Shape::input_size> z{};
+  for (std::size_t i = 0; i < z.size(); ++i) z[i] = 0.5f * std::sin(0.37f * static_cast<float>(i) + 0.1f);
+  const auto pixel_cotangent = [](std::size_t p, float g) { return g - 0.3f - 0.1f * std::sin(0.05f * static_cast<float>(p)); };
+  decoder_forward<DecoderPath::fast>(z.data(), *ws);
+  float* dy = ws->output_cotangent();
+  const float* g = ws->output();
+  std::vector<float> cot(Shape::output_size);
+  for (std::size_t p = 0; p < cot.size(); ++p) cot[p] = pixel_cotangent(p, g[p]);
+  std::copy(cot.begin(), cot.end(), dy);
+  std::array<float, Shape::input_size> dz_unsliced{}, dz_sliced{};
+  decoder_vjp<DecoderPath::fast>(*ws, dz_unsliced.data());
+  constexpr std::uint32_t slices = 7;
+  using Plan = SlicedDecoderPlan<Layers, 1>;
+  SlicedDecoderCursor cursor{};
+  bool done = false;
+  for (std::uint32_t k = 0; k < slices; ++k)
+    done = run_sliced_decoder<float, Layers, 1>(cursor, sliced_decoder_target(Plan::total_work, k, slices), false, z.data(),
+                                                *ws, dz_sliced.data(), pixel_cotangent);
+  REQUIRE(done);
+  float scale = 0;
+  for (float v : dz_unsliced) scale = std::fmax(scale, std::fabs(v));
+  REQUIRE(scale > 0);
+  for (std::size_t i = 0; i < z.size(); ++i) CHECK(std::fabs(dz_sliced[i] - dz_unsliced[i]) <= 1e-5f * scale);
 }
 
 TEST_CASE("int16 rows: the MAIF step over them stays within 1e-4 of the float model's reference step (fixture32)") {

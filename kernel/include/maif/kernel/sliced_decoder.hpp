@@ -330,7 +330,7 @@ std::uint32_t forward_unit(const T* x, T* y, std::uint32_t e) {
 }
 
 // VJP unit e of layer L: input cotangents sum_o W[o][i] d[o] (d: the layer's output cotangent, its
-// activation derivative applied) into dx, one value (fully connected) or one input channel row
+// activation derivative applied, and for int16 rows its row scales) into dx, one value (fully connected) or one input channel row
 // (transposed convolution, each value summed as the reference loop sums it: co, ky, kx ascending), each
 // then mapped through post(index, value) (the previous layer's activation derivative, or nothing);
 // returns its work.
@@ -338,10 +338,12 @@ template <class T, class L, class Post>
 std::uint32_t vjp_unit(const T* d, T* dx, std::uint32_t e, Post&& post) {
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    // With int16 rows d arrives scaled by the row scales (d[o] row_scale[o], exact: a power of two;
+    // run_sliced_decoder's stage before applies them once per value, not once per multiply-add), and
+    // q (d row_scale) is (q row_scale) d: the dequantised layer's products.
     const auto* w = fast_fc_weights<L>();
     T acc = T(0);
-    // With int16 rows, (q d) row_scale is exactly (q row_scale) d rounded once: a power-of-two scale.
-    for (std::size_t o = 0; o < out; ++o) acc += scale_fc_row<T, L>(T(w[o * in + e]) * d[o], o);
+    for (std::size_t o = 0; o < out; ++o) acc += T(w[o * in + e]) * d[o];
     dx[e] = post(std::size_t{e}, acc);
     return static_cast<std::uint32_t>(out);
   } else {
@@ -464,7 +466,7 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
       constexpr std::uint32_t n = static_cast<std::uint32_t>(Shape::output_size);
       while (cursor.element < n && more()) {
         const std::uint32_t p = cursor.element++;
-        d[p] = decoder_detail::activation_vjp<Last::desc.activation>(g[p], pixel(std::size_t{p}, g[p]));
+        d[p] = scale_fc_row<T, Last>(decoder_detail::activation_vjp<Last::desc.activation>(g[p], pixel(std::size_t{p}, g[p])), p);
         cursor.work_done += PixelWork;
       }
       if (cursor.element == n) next_stage();
@@ -482,7 +484,10 @@ bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool 
               (void)index;
               return v;
             } else {
-              return decoder_detail::kept_activation_vjp<T, Layers, (I > 0 ? I - 1 : 0)>(ws, index, v);
+              // Layer I - 1's output cotangent, its activation derivative and (int16 rows) its row scale applied.
+              using Previous = typename Shape::template layer<(I > 0 ? I - 1 : 0)>;
+              return scale_fc_row<T, Previous>(decoder_detail::kept_activation_vjp<T, Layers, (I > 0 ? I - 1 : 0)>(ws, index, v),
+                                               index);
             }
           };
           while (cursor.element < n && more())
