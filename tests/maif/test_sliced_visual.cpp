@@ -295,6 +295,139 @@ TEST_CASE("a fault step mid-sequence: refused input runs no slice, a later fault
   }
 }
 
+// The fixed-point MAIF (maif_fixed.hpp) over fixture32's int16 decoders, started as the float rig.
+using QModel = maif::model::fixture32_q16;
+
+JointLimits<Q15_16, 7> fixed_limits() {
+  const auto f = panda_joint_limits<float>();
+  JointLimits<Q15_16, 7> l{};
+  for (std::size_t j = 0; j < 7; ++j) {
+    l.tau_max[j] = Q15_16(f.tau_max[j]);
+    l.dtau_max[j] = Q15_16(f.dtau_max[j]);
+  }
+  return l;
+}
+
+template <DecoderPath Path>
+struct FixedRig {
+  using K = Maif<Q15_16, QModel, Path>;
+  K maif;
+  typename K::State state{};
+  typename K::Workspace ws{};
+  std::array<Q15_16, kPixels> image{}, goal_image{};
+  JointSensors<Q15_16, 7> sensors{};
+  MaifGoal<Q15_16, 7> goal{};
+
+  explicit FixedRig(int period, int slices)
+      : maif([&] {
+          MaifParameters<float, QModel> f = tuned_parameters<float, QModel>(MaifTuning<float>{}, 0.001f);
+          f.k_v = 1e-3f;
+          f.visual_period = period;
+          f.visual_slices = slices;
+          return fixed_parameters<Q15_16>(f);
+        }(),
+             fixed_limits()) {
+    REQUIRE(fixed_parameters_error(maif.parameters()) == nullptr);
+    auto f = std::make_unique<Rig<DecoderPath::reference>>(parameters(10, 1));  // images, joints and z0 in float
+    for (std::size_t p = 0; p < kPixels; ++p) {
+      image[p] = Q15_16(f->image[p]);
+      goal_image[p] = Q15_16(f->goal_image[p]);
+    }
+    for (std::size_t j = 0; j < 7; ++j) {
+      sensors.q[j] = Q15_16(f->sensors.q[j]);
+      goal.q[j] = Q15_16(f->goal.q[j]);
+    }
+    goal.image = goal_image.data();
+    const auto z0 = seeded_latent(11, 0.2);
+    std::array<Q15_16, kLatent> z0_q{};
+    for (std::size_t i = 0; i < kLatent; ++i) z0_q[i] = Q15_16(z0[i]);
+    REQUIRE_FALSE(maif.reset(state, z0_q.data(), sensors).fault());
+    REQUIRE_FALSE(maif.warm_up(state, ws, sensors, image.data(), 5).fault());
+  }
+  typename K::Output step() { return maif.step(state, ws, sensors, image.data(), goal); }
+};
+
+// Integer sums are exact: the sliced sequence's dz, image errors and F are the unsliced twin's bits.
+template <DecoderPath Path>
+void check_fixed_sliced_against_unsliced(int slices) {
+  CAPTURE(slices);
+  const int period = std::max(slices, 10);
+  auto sliced = std::make_unique<FixedRig<Path>>(period, slices);
+  auto twin = std::make_unique<FixedRig<Path>>(period, 1);
+  twin->state = sliced->state;  // the snapshot moment
+  const auto twin_out = twin->step();
+  REQUIRE_FALSE(twin_out.status.fault());
+  REQUIRE(twin_out.visual_updated);
+  const auto dz_unsliced = twin->ws.dz_visual;
+  int nonzero = 0;
+  for (std::int32_t v : dz_unsliced) nonzero += v != 0 ? 1 : 0;
+  REQUIRE(nonzero > 0);
+  int updates = 0;
+  for (int k = 0; k < period; ++k) {
+    CAPTURE(k);
+    const auto out = sliced->step();
+    REQUIRE_FALSE(out.status.fault());
+    CHECK(out.visual_updated == (k == slices - 1));
+    CHECK((out.visual_work > 0) == (k < slices));
+    updates += out.visual_updated ? 1 : 0;
+    if (out.visual_updated) {
+      CHECK(std::memcmp(sliced->ws.dz_visual.data(), dz_unsliced.data(), sizeof dz_unsliced) == 0);
+      CHECK(out.image_error.raw() == twin_out.image_error.raw());
+      CHECK(out.goal_image_error.raw() == twin_out.goal_image_error.raw());
+    }
+  }
+  CHECK(updates == 1);
+  // With S = 1 the same step applies dz at the start; S > 1 applies it S - 1 steps later, to a z the joint
+  // pathway has moved: the step that applies it adds the same z_gain_v dz as the twin's (checked through
+  // the bits of dz above; z itself differs by the S - 1 joint-only steps in between).
+}
+
+TEST_CASE("fixed point: the sliced image dz equals the unsliced step's bit for bit, applied once on the S-th step") {
+  SUBCASE("reference path") {
+    for (int s : {2, 3, 7, 50}) check_fixed_sliced_against_unsliced<DecoderPath::reference>(s);
+  }
+  SUBCASE("fast path (its unsliced twin runs the fast integer loops)") {
+    for (int s : {2, 7, 50}) check_fixed_sliced_against_unsliced<DecoderPath::fast>(s);
+  }
+}
+
+TEST_CASE("fixed point: each slice's work is at most ceil(total / S) plus one unit; the slices add up") {
+  using K = Maif<Q15_16, QModel>;
+  static_assert(K::sliced_visual_work_total() == Maif<float, Model>::sliced_visual_work_total(),
+                "the same units and work counts as the float sequence");
+  const std::uint32_t total = K::sliced_visual_work_total(), unit = K::sliced_visual_work_max_unit();
+  for (int s : {2, 10, 50, 100}) {
+    CAPTURE(s);
+    auto rig = std::make_unique<FixedRig<DecoderPath::fast>>(s, s);
+    const std::uint32_t bound = (total + static_cast<std::uint32_t>(s) - 1) / static_cast<std::uint32_t>(s) + unit;
+    std::uint64_t sum = 0;
+    for (int k = 0; k < s; ++k) {
+      const auto out = rig->step();
+      REQUIRE_FALSE(out.status.fault());
+      CHECK(out.visual_work <= bound);
+      sum += out.visual_work;
+    }
+    CHECK(sum == total);
+  }
+}
+
+TEST_CASE("fixed point: an overflow-marker pixel abandons the sequence with a fault; the next frame's sequence runs") {
+  auto rig = std::make_unique<FixedRig<DecoderPath::fast>>(10, 5);
+  rig->image[123] = Q15_16::overflow();  // a pixel outside Q15.16: its error sums overflow
+  int faults = 0, updates = 0;
+  for (int k = 0; k < 5; ++k) {
+    const auto out = rig->step();
+    faults += out.status.fault() ? 1 : 0;
+    updates += out.visual_updated ? 1 : 0;
+  }
+  CHECK(faults == 1);
+  CHECK(updates == 0);
+  CHECK_FALSE(rig->state.visual_sequence.active);
+  rig->image[123] = Q15_16(0.5f);
+  for (int k = 5; k < 20; ++k) updates += rig->step().visual_updated ? 1 : 0;
+  CHECK(updates == 1);  // the frame at step 10 (step 5's phase was not 0)
+}
+
 TEST_CASE("visual_slices: bad values are refused with a reason; 1 is the unsliced pathway") {
   CHECK(parameters_error(parameters(10, 1)) == nullptr);
   CHECK(parameters_error(parameters(10, 10)) == nullptr);
@@ -306,14 +439,14 @@ TEST_CASE("visual_slices: bad values are refused with a reason; 1 is the unslice
   p.k_a_v = 1.0f;
   REQUIRE(parameters_error(p) != nullptr);
   CHECK(std::strstr(parameters_error(p), "k_a_v") != nullptr);
-  // The fixed-point MAIF refuses slicing.
-  using QModel = maif::model::fixture32_q16;
+  // The fixed-point MAIF slices too, under the same rules.
   MaifParameters<float, QModel> f = tuned_parameters<float, QModel>(MaifTuning<float>{}, 0.001f);
   f.visual_period = 10;
   f.visual_slices = 2;
-  const char* fixed = fixed_parameters_error(fixed_parameters<Q15_16>(f));
-  REQUIRE(fixed != nullptr);
-  CHECK(std::strstr(fixed, "visual_slices must be 1") != nullptr);
+  CHECK(fixed_parameters_error(fixed_parameters<Q15_16>(f)) == nullptr);
+  f.visual_slices = 11;
+  REQUIRE(fixed_parameters_error(fixed_parameters<Q15_16>(f)) != nullptr);
+  CHECK(std::strstr(fixed_parameters_error(fixed_parameters<Q15_16>(f)), "visual_period must be >= visual_slices") != nullptr);
   f.visual_slices = 1;
   CHECK(fixed_parameters_error(fixed_parameters<Q15_16>(f)) == nullptr);
 }

@@ -83,7 +83,7 @@
 // output-layer stage runs, Output::predicted_image is partly the next frame's prediction. Both decoder
 // paths run the same sliced arithmetic, the reference path's order of sums (sliced_decoder.hpp): with
 // DecoderPath::reference the sliced dz equals the unsliced one bit for bit, with DecoderPath::fast to
-// rounding. The fixed-point MAIF (maif_fixed.hpp) refuses S > 1.
+// rounding. The fixed-point MAIF (maif_fixed.hpp) runs the same sequence in integers.
 //
 // Modes:
 //   step()      normal: sensory + goal terms, action.

@@ -19,8 +19,12 @@
 //   beliefs mu', mu'', action u   IntegratorScalar<T>, as PAIF's (paif.hpp); dt k_a, dt k_mu P_mu'
 //                                 StepConstant<T>
 //   errors in F, F itself         T
-// Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error), the
-// time-sliced visual pathway (visual_slices > 1, refused likewise: its integer units are not written) and the
+// The time-sliced visual pathway (visual_slices = S > 1) is maif.hpp's (read its header for the
+// sequence, the caller contract and the faults) over the integer units of quantized_sliced_decoder.hpp:
+// integer sums are exact, so a completed sequence's dz equals the unsliced visual step's at the snapshot
+// z bit for bit, on either decoder path. A decoder overflow in a slice abandons the sequence and faults
+// that step (as an unsliced visual step that overflows faults).
+// Not in fixed point: the visual action (k_a_v > 0 is refused by fixed_parameters_error) and the
 // start-up encoders (the caller computes z0 on the host or in float and passes it as T).
 // Output::predicted_image is nullptr: the integer workspace writes the image cotangent over g_v(z)
 // (quantized_decoder.hpp, which keeps two buffers instead of every layer's output); decode_image()
@@ -37,6 +41,7 @@
 #include "maif/kernel/maif_state.hpp"
 #include "maif/kernel/q_formats.hpp"
 #include "maif/kernel/quantized_decoder.hpp"
+#include "maif/kernel/quantized_sliced_decoder.hpp"
 
 namespace maif::kernel {
 
@@ -64,6 +69,7 @@ struct MaifWorkspace<Fixed<S, F>, Model> {
   QuantizedDecoderWorkspace<typename Model::visual_decoder> visual;
   QuantizedDecoderWorkspace<typename Model::proprio_decoder> proprio;
   std::array<std::int32_t, Model::latent_size> dz_visual{}, dz_proprio{};  // raw DecoderCotangent words
+  std::array<std::int32_t, Model::latent_size> z_snapshot{};  // visual_slices > 1: the z of the sequence in flight (raw)
 };
 
 // nullptr when the parameters suit the fixed-point MAIF, else a one-line reason (parameters_error()
@@ -72,7 +78,6 @@ template <class S, int F, QuantizedMaifModel Model>
 const char* fixed_parameters_error(const MaifParameters<Fixed<S, F>, Model>& p) {
   if (const char* e = parameters_error(p)) return e;
   if (p.k_a_v > Fixed<S, F>(0)) return "the fixed-point MAIF has no visual action (k_a_v must be 0)";
-  if (p.visual_slices != 1) return "the fixed-point MAIF runs the visual pathway unsliced (visual_slices must be 1)";
   return nullptr;
 }
 
@@ -131,6 +136,12 @@ class Maif<Fixed<S, F>, Model, Path> {
   static_assert(DecoderShape<typename Model::proprio_decoder>::input_size == latent_size, "latent size");
   static_assert(image_size <= 32767, "image_size must be a T for the mean image error");
 
+  // The sliced visual pathway's work units, as the float MAIF counts them (maif.hpp).
+  static constexpr std::uint32_t sliced_pixel_work = 4;
+  using SlicedPlan = SlicedDecoderPlan<typename Model::visual_decoder, sliced_pixel_work>;
+  static constexpr std::uint32_t sliced_visual_work_total() { return SlicedPlan::total_work; }
+  static constexpr std::uint32_t sliced_visual_work_max_unit() { return SlicedPlan::max_unit_work; }
+
   // `parameters` must pass fixed_parameters_error() and `limits` limits_error().
   constexpr Maif(const Parameters& parameters, const JointLimits<T, N>& limits)
       : parameters_(parameters), safety_(limits, parameters.dt) {
@@ -177,6 +188,7 @@ class Maif<Fixed<S, F>, Model, Path> {
     state.mu_double_prime = {};
     state.action = {};
     state.visual_error = {};
+    state.visual_sequence = MaifVisualSequence<T>{};
     state.free_energy = T(0);
     state.step_count = 0;
     state.visual_phase = 0;
@@ -187,8 +199,9 @@ class Maif<Fixed<S, F>, Model, Path> {
   }
 
   SafetyStatus warm_up(State& state, Workspace& ws, const Sensors& sensors, const T* image, int iterations) const {
+    state.visual_sequence = MaifVisualSequence<T>{};  // unsliced: its workspace values are about to be overwritten
     for (int i = 0; i < iterations; ++i) {
-      const Output out = update(state, ws, &sensors, image, nullptr, true, false);
+      const Output out = update(state, ws, &sensors, image, nullptr, true, false, false);
       if (out.status.fault()) return out.status;
     }
     return SafetyStatus{};
@@ -197,13 +210,13 @@ class Maif<Fixed<S, F>, Model, Path> {
   Output step(State& state, Workspace& ws, const Sensors& sensors, const T* image, const Goal& goal,
               bool new_frame = true) const {
     (void)new_frame;  // only the visual action distinguishes (not in fixed point)
-    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true);
+    Output out = update(state, ws, &sensors, image, &goal, state.visual_phase == 0, true, true);
     if (!out.status.fault()) advance(state);
     return out;
   }
 
   Output imagine(State& state, Workspace& ws, const Goal& goal) const {
-    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false);
+    Output out = update(state, ws, nullptr, nullptr, &goal, state.visual_phase == 0, false, true);
     if (!out.status.fault()) advance(state);
     return out;
   }
@@ -258,8 +271,9 @@ class Maif<Fixed<S, F>, Model, Path> {
     return var_v_min_ / (var > var_v_min_ ? var : var_v_min_);
   }
 
+  // slicing: the visual pathway runs time-sliced when visual_slices > 1 (not in warm-up).
   Output update(State& state, Workspace& ws, const Sensors* sensors, const T* image, const Goal* goal,
-                bool visual_step, bool act) const {
+                bool visual_step, bool act, bool slicing) const {
     Output out{};
     out.free_energy = state.free_energy;
     if ((sensors && !all_finite(*sensors)) || (goal && !all_finite(goal->q))) {
@@ -268,7 +282,8 @@ class Maif<Fixed<S, F>, Model, Path> {
     }
     const T* sensed_image = sensors ? image : nullptr;
     const T* goal_image = goal ? goal->image : nullptr;
-    const bool run_visual = visual_step && parameters_.k_v > Step(0) && (sensed_image || goal_image);
+    const bool sliced = slicing && parameters_.visual_slices > 1;
+    const bool run_visual = !sliced && visual_step && parameters_.k_v > Step(0) && (sensed_image || goal_image);
 
     bool decoded = forward(state, ws.proprio);
     if (run_visual) decoded = forward(state, ws.visual) && decoded;
@@ -323,12 +338,44 @@ class Maif<Fixed<S, F>, Model, Path> {
       free_energy += pixel_energy_scale_ * weighted_sq;
     }
 
+    // The sliced visual pathway: this step's share of the sequence in flight.
+    MaifVisualSequence<T> sequence = state.visual_sequence;
+    bool sequence_done = false;
+    if (sliced) {
+      if (!sequence.active && visual_step && parameters_.k_v > Step(0) && (sensed_image || goal_image)) {
+        sequence = MaifVisualSequence<T>{};
+        sequence.active = true;
+        sequence.image = sensed_image;
+        sequence.goal_image = goal_image;
+        for (std::size_t i = 0; i < latent_size; ++i) ws.z_snapshot[i] = state.z[i].raw();
+      }
+      if (sequence.active) {
+        bool slice_ok = true;
+        if (!run_visual_slice(sequence, ws, out, slice_ok)) {  // a non-finite pixel sum: the sequence is abandoned
+          state.visual_sequence = MaifVisualSequence<T>{};
+          out.status = safety_.hold_after_bad_input(state.safety, out.torque);
+          return out;
+        }
+        if (!slice_ok) {  // a decoder value overflowed: abandon the sequence, fault this step (below)
+          sequence = MaifVisualSequence<T>{};
+          decoded = false;
+        } else if (sequence.cursor.stage >= SlicedPlan::done_stage) {
+          sequence_done = true;
+          out.visual_updated = true;
+          out.image_error = sequence.sensed_sq / T(static_cast<int>(image_size));
+          out.goal_image_error = sequence.goal_sq / T(static_cast<int>(image_size));
+          free_energy += pixel_energy_scale_ * sequence.weighted_sq;
+          sequence = MaifVisualSequence<T>{};
+        }
+      }
+    }
+
     // z update: z += dt z_rate (k_q dz_q + k_v / c dz_v), the gains applied to dz (header comment).
     std::array<Belief, latent_size> z{};
     bool finite = decoded;
     for (std::size_t i = 0; i < latent_size; ++i) {
       z[i] = state.z[i] + multiply_as<Belief>(z_gain_q_, Cotangent::from_raw(ws.dz_proprio[i]));
-      if (run_visual) z[i] += multiply_as<Belief>(z_gain_v_, Cotangent::from_raw(ws.dz_visual[i]));
+      if (run_visual || sequence_done) z[i] += multiply_as<Belief>(z_gain_v_, Cotangent::from_raw(ws.dz_visual[i]));
       finite = finite && isfinite(z[i]);
     }
 
@@ -365,19 +412,24 @@ class Maif<Fixed<S, F>, Model, Path> {
     if (!finite || !all_finite(mu) || !all_finite(mu_prime) || !all_finite(mu_double_prime) || !all_finite(action) ||
         !all_finite(energy)) {
       out.status = safety_.hold_after_bad_command(state.safety, out.torque);
+      state.visual_sequence = sequence;  // a fault step keeps the slice's progress (maif.hpp)
       return out;
     }
     if (act) {
       Vector command{};
       for (std::size_t j = 0; j < N; ++j) command[j] = T(action[j]);
       out.status = safety_.limit(state.safety, command, out.torque);
-      if (out.status.fault()) return out;
+      if (out.status.fault()) {
+        state.visual_sequence = sequence;
+        return out;
+      }
     } else {
       out.torque = state.safety.last_torque;
     }
     state.z = z;
     state.mu_prime = mu_prime;
     state.mu_double_prime = mu_double_prime;
+    state.visual_sequence = sequence;
     if (act) {
       if (parameters_.hold_action_at_limits) {
         for (std::size_t j = 0; j < N; ++j) state.action[j] = Belief(out.torque[j]);
@@ -390,6 +442,44 @@ class Maif<Fixed<S, F>, Model, Path> {
     for (std::size_t j = 0; j < N; ++j) out.mu_prime[j] = T(mu_prime[j]);
     out.free_energy = free_energy;
     return out;
+  }
+
+  // One slice of the sequence in flight (maif.hpp's run_visual_slice, in integers). False when its
+  // pixel stage found a non-finite sum; ok cleared when a decoder value overflowed.
+  bool run_visual_slice(MaifVisualSequence<T>& sequence, Workspace& ws, Output& out, bool& ok) const {
+    const auto slices = static_cast<std::uint32_t>(parameters_.visual_slices);
+    const bool last = sequence.slice + 1 >= slices;
+    const std::uint32_t target = sliced_decoder_target(SlicedPlan::total_work, sequence.slice, slices);
+    const std::uint32_t before = sequence.cursor.work_done;
+    // The pixel stage: the unsliced loop's arithmetic, pixel by pixel (its sums in the same order).
+    const auto pixel = [&](std::size_t p, std::int32_t g) {
+      const PixelWeight w = pixel_weight(p);
+      const T predicted = T::from_raw(g);
+      T e = T(0);
+      if (sequence.image) {
+        const T e_v = sequence.image[p] - predicted;
+        const T e_v_sq = e_v * e_v;
+        e += e_v;
+        sequence.sensed_sq += e_v_sq;
+        sequence.weighted_sq += multiply_as<T>(w, e_v_sq);
+      }
+      if (sequence.goal_image) {
+        const T e_d = sequence.goal_image[p] - predicted;
+        e += e_d;
+        sequence.goal_sq += e_d * e_d;
+      }
+      return multiply_as<Cotangent>(w, e).raw();
+    };
+    run_quantized_sliced_decoder<z_bits, activation_bits, typename Model::visual_decoder, sliced_pixel_work>(
+        sequence.cursor, target, last, ws.z_snapshot.data(), ws.visual, ws.dz_visual.data(), ok, pixel);
+    out.visual_work = sequence.cursor.work_done - before;
+    ++sequence.slice;
+    if (!sequence.pixels_checked && sequence.cursor.stage > SlicedPlan::pixel_stage) {
+      const JointVector<T, 3> sums = {sequence.sensed_sq, sequence.goal_sq, sequence.weighted_sq};
+      if (!all_finite(sums)) return false;
+      sequence.pixels_checked = true;
+    }
+    return true;
   }
 
   Parameters parameters_;

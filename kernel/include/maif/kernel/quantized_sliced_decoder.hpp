@@ -1,0 +1,200 @@
+#pragma once
+// The integer decoders' time-sliced sequence, for the fixed-point MAIF's sliced visual pathway
+// (maif_fixed.hpp, visual_slices > 1): quantized_decoder.hpp's forward pass, a caller's pixel stage and
+// its input-VJP as resumable work units. The float sequence's frame (sliced_decoder.hpp) is reused as
+// is: the stages, the units (a fully connected layer one value per unit, a transposed convolution one
+// channel row), their work counts, SlicedDecoderPlan, SlicedDecoderCursor and sliced_decoder_target,
+// so a slice of S does at most ceil(total / S) plus one unit's multiply-adds. The workspace is the
+// unsliced passes' (QuantizedDecoderWorkspace: layer i's output in buffer i mod 2, one bit per ReLU
+// output; a stage overwrites the buffer the stage two before read, so the sequence runs forward only).
+//
+// Each value is the unsliced reference's (quantized_layers.hpp): one 64-bit sum of exact products,
+// which does not depend on the order of its terms, and the same requantize() / activate(), so a
+// completed sequence gives the unsliced passes' bits, overflow markers and the overflow report
+// included: `ok` is cleared when a value overflowed, when z holds the marker (checked by the first unit)
+// or when the pixel stage returned the marker, as the unsliced passes report false.
+// No heap, no floating point; the scratch of a unit is its sums on the stack (none: one sum at a time).
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+
+#include "maif/kernel/quantized_decoder.hpp"
+#include "maif/kernel/sliced_decoder.hpp"
+
+namespace maif::kernel {
+
+namespace quantized_sliced_detail {
+
+using quantized_detail::Wide;
+
+inline void set_bit(std::uint32_t* bits, std::size_t i, bool on) {
+  const std::uint32_t mask = std::uint32_t{1} << (i % 32);
+  bits[i / 32] = on ? bits[i / 32] | mask : bits[i / 32] & ~mask;
+}
+
+// Forward unit e of layer L (input FI fraction bits, output FO): one output value (fully connected) or
+// one output channel row (transposed convolution, each pixel the taps that land on it); returns its work.
+template <class L, int FI, int FO>
+std::uint32_t forward_unit(const std::int32_t* x, std::int32_t* y, std::uint32_t e, bool& ok) {
+  using namespace quantized_detail;
+  constexpr auto A = L::desc.activation;
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    constexpr std::size_t in = L::desc.in.size();
+    Wide acc = aligned_bias<L, FI>(e);
+    const auto* w = &L::qweight[static_cast<std::size_t>(e) * in];
+    for (std::size_t i = 0; i < in; ++i) acc += Wide(w[i]) * x[i];
+    y[e] = activate<A>(requantize(acc, L::weight_shift[e] + FI - FO, ok));
+    return static_cast<std::uint32_t>(in);
+  } else {
+    using C = sliced_detail::ConvTGather<L>;
+    using G = typename C::G;
+    const int co = static_cast<int>(e / static_cast<std::uint32_t>(G::oh));
+    const int oy = static_cast<int>(e - static_cast<std::uint32_t>(co) * G::oh);
+    const auto& rows = C::forward_rows[oy];
+    const Wide bias = aligned_bias<L, FI>(static_cast<std::size_t>(co));
+    const int shift = L::weight_shift[co] + FI - FO;
+    std::int32_t* y_row = y + (static_cast<std::size_t>(co) * G::oh + oy) * G::ow;
+    for (int ox = 0; ox < G::ow; ++ox) {
+      const auto& cols = C::forward_cols[ox];
+      Wide acc = bias;
+      for (int a = 0; a < rows.count; ++a)
+        for (int j = 0; j < cols.count; ++j) {
+          const std::int32_t* xv = x + static_cast<std::size_t>(rows.at[a]) * G::iw + cols.at[j];
+          for (int ci = 0; ci < G::ci; ++ci)
+            acc += Wide(L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], cols.tap[j])]) *
+                   xv[static_cast<std::size_t>(ci) * G::ih * G::iw];
+        }
+      y_row[ox] = activate<A>(requantize(acc, shift, ok));
+    }
+    return static_cast<std::uint32_t>(G::ci * rows.count * C::tap_sum(C::forward_cols));
+  }
+}
+
+// VJP unit e of layer L: input cotangents sum_o q_oi d_o 2^(S - s_o), rounded once, into dx, one value
+// (fully connected) or one input channel row (transposed convolution), each mapped through post(index,
+// value) (the previous layer's act' from its bits, or nothing); returns its work. d carries act' of L.
+template <class L, class Post>
+std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e, bool& ok, Post&& post) {
+  using namespace quantized_detail;
+  using S = Scales<L>;
+  constexpr int total = S::max_shift;
+  if constexpr (L::desc.kind == LayerKind::fully_connected) {
+    constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    Wide acc = 0;
+    for (std::size_t o = 0; o < out; ++o) acc += Wide(L::qweight[o * in + e]) * (Wide(d[o]) * S::align[o]);
+    dx[e] = post(std::size_t{e}, requantize(acc, total, ok));
+    return static_cast<std::uint32_t>(out);
+  } else {
+    using C = sliced_detail::ConvTGather<L>;
+    using G = typename C::G;
+    const int ci = static_cast<int>(e / static_cast<std::uint32_t>(G::ih));
+    const int iy = static_cast<int>(e - static_cast<std::uint32_t>(ci) * G::ih);
+    const auto& rows = C::vjp_rows[iy];
+    const std::size_t row_start = (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
+    for (int ix = 0; ix < G::iw; ++ix) {
+      const auto& cols = C::vjp_cols[ix];
+      Wide acc = 0;
+      for (int co = 0; co < G::co; ++co) {
+        const Wide align = S::align[static_cast<std::size_t>(co)];
+        for (int a = 0; a < rows.count; ++a) {
+          const std::int32_t* d_row = d + (static_cast<std::size_t>(co) * G::oh + rows.at[a]) * G::ow;
+          for (int j = 0; j < cols.count; ++j)
+            acc += Wide(L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], cols.tap[j])]) *
+                   (Wide(d_row[cols.at[j]]) * align);
+        }
+      }
+      dx[row_start + static_cast<std::size_t>(ix)] =
+          post(row_start + static_cast<std::size_t>(ix), requantize(acc, total, ok));
+    }
+    return static_cast<std::uint32_t>(G::co * rows.count * C::tap_sum(C::vjp_cols));
+  }
+}
+
+}  // namespace quantized_sliced_detail
+
+// Runs units from `cursor` until cursor.work_done >= target, or to the end when `to_end`, as
+// run_sliced_decoder (sliced_decoder.hpp). z: the decoder input (raw words, FZ fraction bits; every
+// layer output has FA); dz: where layer 0's input cotangents go (the cotangent format of the pixel
+// stage); pixel(std::size_t p, std::int32_t g_p) -> std::int32_t: the cotangent dL/dg_p (raw word) for
+// output g_p, called once per pixel in ascending p. ok: cleared on an overflow (header comment).
+// Returns true when the sequence is complete.
+template <int FZ, int FA, class Layers, std::uint32_t PixelWork, class PixelStage>
+bool run_quantized_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool to_end, const std::int32_t* z,
+                                  QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dz, bool& ok, PixelStage&& pixel) {
+  using Plan = SlicedDecoderPlan<Layers, PixelWork>;
+  using Shape = typename Plan::Shape;
+  using Schedule = QuantizedDecoderSchedule<Layers>;
+  constexpr std::uint32_t L = Plan::layer_count;
+  const auto more = [&] { return to_end || cursor.work_done < target; };
+  const auto next_stage = [&] {
+    ++cursor.stage;
+    cursor.element = 0;
+  };
+  while (cursor.stage < Plan::done_stage && more()) {
+    const std::uint32_t stage = cursor.stage;
+    if (stage < L) {
+      if (stage == 0 && cursor.element == 0) ok = quantized_detail::none_is_marker(z, Shape::input_size) && ok;
+      [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((stage == I ? [&] {
+          using Layer = typename Shape::template layer<I>;
+          const std::int32_t* x = I == 0 ? z : ws.buffer(Schedule::buffer_of(I + 1));  // (I - 1) mod 2
+          std::int32_t* y = ws.buffer(Schedule::buffer_of(I));
+          constexpr std::uint32_t n = sliced_detail::forward_units<Layer>();
+          constexpr std::size_t unit_values =
+              Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
+          while (cursor.element < n && more()) {
+            const std::uint32_t e = cursor.element++;
+            cursor.work_done += quantized_sliced_detail::forward_unit<Layer, I == 0 ? FZ : FA, FA>(x, y, e, ok);
+            if constexpr (Schedule::template relu<I>) {
+              std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
+              for (std::size_t v = e * unit_values; v < (e + 1) * unit_values; ++v)
+                quantized_sliced_detail::set_bit(bits, v, y[v] > 0);
+            }
+          }
+          if (cursor.element == n) next_stage();
+        }() : void()), ...);
+      }(std::make_index_sequence<Shape::count>{});
+    } else if (stage == L) {
+      constexpr std::size_t last = Shape::count - 1;
+      std::int32_t* d = ws.output_cotangent();  // == output(): pixel p's cotangent replaces g_p once read
+      constexpr std::uint32_t n = static_cast<std::uint32_t>(Shape::output_size);
+      while (cursor.element < n && more()) {
+        const std::uint32_t p = cursor.element++;
+        const std::int32_t c = pixel(std::size_t{p}, d[p]);
+        ok = ok && c != quantized_detail::marker;
+        if constexpr (Schedule::template relu<last>) {
+          d[p] = quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[last], p) ? c : 0;
+        } else {
+          d[p] = c;
+        }
+        cursor.work_done += PixelWork;
+      }
+      if (cursor.element == n) next_stage();
+    } else {
+      const std::uint32_t m = stage - L - 1;  // VJP of layer L - 1 - m
+      [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((m == L - 1 - I ? [&] {
+          using Layer = typename Shape::template layer<I>;
+          const std::int32_t* d = ws.buffer(Schedule::buffer_of(I));
+          std::int32_t* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
+          constexpr std::uint32_t n = sliced_detail::vjp_units<Layer>();
+          const auto post = [&ws](std::size_t index, std::int32_t r) {
+            if constexpr (I > 0 && Schedule::template relu<(I > 0 ? I - 1 : 0)>) {
+              return quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[I - 1], index) ? r : 0;
+            } else {
+              (void)ws;
+              (void)index;
+              return r;
+            }
+          };
+          while (cursor.element < n && more())
+            cursor.work_done += quantized_sliced_detail::vjp_unit<Layer>(d, dx, cursor.element++, ok, post);
+          if (cursor.element == n) next_stage();
+        }() : void()), ...);
+      }(std::make_index_sequence<Shape::count>{});
+    }
+  }
+  return cursor.stage >= Plan::done_stage;
+}
+
+}  // namespace maif::kernel
