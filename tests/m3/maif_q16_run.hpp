@@ -5,8 +5,11 @@
 // every step (FNV-1a over the raw torques, fault bits, F and g_q) and must print the same hash, the
 // one recorded here. Everything is formed at compile time (constexpr parameters, limits and
 // controller), so no float conversion is left for run time.
+// The same run with the visual pathway time-sliced (run_maif_q16<Slices>, Slices > 1: the image term
+// spread over Slices periods, maif_fixed.hpp) has its own recorded hash, kMaifQ16SlicedHash (Slices 10),
+// and also hashes each step's visual work.
 // Re-record after a deliberate change of the fixed-point arithmetic: run maif_fixed_tests, which
-// prints the hash it computed, and update kMaifQ16Hash.
+// prints the hashes it computed, and update kMaifQ16Hash / kMaifQ16SlicedHash.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -22,14 +25,17 @@ using FixedMaif = kernel::Maif<Q, Model>;
 
 inline constexpr int kMaifQ16Steps = 60;
 inline constexpr std::uint64_t kMaifQ16Hash = 0x047960fa92413c10ULL;
+inline constexpr int kMaifQ16Slices = 10;
+inline constexpr std::uint64_t kMaifQ16SlicedHash = 0x7459a10d80fa9c68ULL;
 
-constexpr kernel::MaifParameters<Q, Model> maif_q16_parameters() {
+constexpr kernel::MaifParameters<Q, Model> maif_q16_parameters(int slices = 1, int period = 10) {
   kernel::MaifParameters<Q, Model> p;
   p.k_v = kernel::Q4_27(1e-3);
   p.z_rate = Q(8000);
   p.k_a = Q(700);
   p.var_q = kernel::filled<Q, 7>(Q(1));
-  p.visual_period = 10;
+  p.visual_period = period;
+  p.visual_slices = slices;
   return p;
 }
 
@@ -47,10 +53,11 @@ inline std::uint64_t fnv1a(std::uint64_t h, std::uint32_t word) {
   return h;
 }
 
-// `before` / `after` are called around every step (a timer on the M3; no-ops on the host).
-template <class Before, class After>
-std::uint64_t run_maif_q16(MaifQ16Run& r, Before before, After after) {
-  static constexpr FixedMaif maif(maif_q16_parameters(), kernel::panda_joint_limits<Q>());
+// `before` / `after` are called around every step (a timer on the M3; no-ops on the host). Period and
+// steps other than the recorded run's (10, kMaifQ16Steps) are for instruction counts only.
+template <int Slices = 1, int Period = 10, class Before, class After>
+std::uint64_t run_maif_q16(MaifQ16Run& r, Before before, After after, int steps = kMaifQ16Steps) {
+  static constexpr FixedMaif maif(maif_q16_parameters(Slices, Period), kernel::panda_joint_limits<Q>());
   for (std::size_t p = 0; p < Model::image_size; ++p)
     r.goal_image[p] = Q::from_raw(static_cast<std::int32_t>((p * 2654435761u) % 65536u));  // [0, 1)
   std::array<Q, Model::latent_size> z0{};
@@ -64,7 +71,7 @@ std::uint64_t run_maif_q16(MaifQ16Run& r, Before before, After after) {
   std::uint64_t h = 0xcbf29ce484222325ULL;
   h = fnv1a(h, maif.reset(r.state, z0.data(), s).fault() ? 1u : 0u);
   h = fnv1a(h, maif.warm_up(r.state, r.ws, s, nullptr, 5).fault() ? 1u : 0u);
-  for (int k = 0; k < kMaifQ16Steps; ++k) {
+  for (int k = 0; k < steps; ++k) {
     before();
     const FixedMaif::Output out = maif.step(r.state, r.ws, s, nullptr, goal);
     after();
@@ -78,6 +85,7 @@ std::uint64_t run_maif_q16(MaifQ16Run& r, Before before, After after) {
     h = fnv1a(h, static_cast<std::uint32_t>(out.free_energy.raw()));
     h = fnv1a(h, (out.status.fault() ? 1u : 0u) | (out.status.saturated ? 2u : 0u) | (out.status.rate_limited ? 4u : 0u) |
                      (out.visual_updated ? 8u : 0u));
+    if constexpr (Slices > 1) h = fnv1a(h, out.visual_work);
   }
   return h;
 }

@@ -129,7 +129,15 @@ int main() {
               q16_ok ? "pass" : "FAIL", maif::m3::kMaifQ16Steps, static_cast<unsigned long>(h >> 32),
               static_cast<unsigned long>(h & 0xffffffffu), q16_ok ? "equals" : "DIFFERS from");
   failed += q16_ok ? 0 : 1;
-  constexpr int q16_checks = 2;
+  // The same run with the visual pathway sliced over 10 periods (its own hash, x86-64 and M3 alike).
+  const std::uint64_t hs = maif::m3::run_maif_q16<maif::m3::kMaifQ16Slices>(q16_run, [] {}, [] {});
+  const bool q16_sliced_ok = hs == maif::m3::kMaifQ16SlicedHash;
+  std::printf("m7-golden: %s MAIF-Q16 fixture32 sliced over %d, %d steps: hash %08lx%08lx %s the x86-64 and Cortex-M3 runs'\n",
+              q16_sliced_ok ? "pass" : "FAIL", maif::m3::kMaifQ16Slices, maif::m3::kMaifQ16Steps,
+              static_cast<unsigned long>(hs >> 32), static_cast<unsigned long>(hs & 0xffffffffu),
+              q16_sliced_ok ? "equals" : "DIFFERS from");
+  failed += q16_sliced_ok ? 0 : 1;
+  constexpr int q16_checks = 3;
 #else
   constexpr int q16_checks = 0;
 #endif

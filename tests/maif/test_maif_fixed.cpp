@@ -157,3 +157,12 @@ TEST_CASE("fixed-point MAIF: the recorded hash of the run the Cortex-M3 image re
   CHECK(h == maif::m3::kMaifQ16Hash);
   CHECK(run.state.step_count == maif::m3::kMaifQ16Steps);  // every step committed
 }
+
+TEST_CASE("fixed-point MAIF, visual pathway sliced over 10 periods: the recorded hash the Cortex-M3 image replays") {
+  static maif::m3::MaifQ16Run run;
+  const std::uint64_t h = maif::m3::run_maif_q16<maif::m3::kMaifQ16Slices>(run, [] {}, [] {});
+  MESSAGE("maif-q16 sliced hash: 0x" << std::hex << h);
+  CHECK(h == maif::m3::kMaifQ16SlicedHash);
+  CHECK(run.state.step_count == maif::m3::kMaifQ16Steps);  // every step committed
+  CHECK(h != maif::m3::kMaifQ16Hash);                      // the image term lands later: other outputs
+}

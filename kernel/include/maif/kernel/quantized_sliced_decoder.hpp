@@ -60,9 +60,11 @@ std::uint32_t forward_unit(const std::int32_t* x, std::int32_t* y, std::uint32_t
       for (int a = 0; a < rows.count; ++a)
         for (int j = 0; j < cols.count; ++j) {
           const std::int32_t* xv = x + static_cast<std::size_t>(rows.at[a]) * G::iw + cols.at[j];
+          const auto* w = &L::qweight[conv_t_weight_index(L::desc, 0, co, rows.tap[a], cols.tap[j])];
+          constexpr std::size_t w_stride = static_cast<std::size_t>(G::co) * G::k * G::k;  // next input channel
+          constexpr std::size_t x_stride = static_cast<std::size_t>(G::ih) * G::iw;
           for (int ci = 0; ci < G::ci; ++ci)
-            acc += Wide(L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], cols.tap[j])]) *
-                   xv[static_cast<std::size_t>(ci) * G::ih * G::iw];
+            acc += Wide(w[static_cast<std::size_t>(ci) * w_stride]) * xv[static_cast<std::size_t>(ci) * x_stride];
         }
       y_row[ox] = activate<A>(requantize(acc, shift, ok));
     }
@@ -80,8 +82,10 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
   constexpr int total = S::max_shift;
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    // Each product aligned by a shift (2^(S - s_o), exact): a 32 x 32 -> 64-bit multiply per term, not a
+    // 64 x 64 one.
     Wide acc = 0;
-    for (std::size_t o = 0; o < out; ++o) acc += Wide(L::qweight[o * in + e]) * (Wide(d[o]) * S::align[o]);
+    for (std::size_t o = 0; o < out; ++o) acc += (Wide(L::qweight[o * in + e]) * d[o]) << (total - L::weight_shift[o]);
     dx[e] = post(std::size_t{e}, requantize(acc, total, ok));
     return static_cast<std::uint32_t>(out);
   } else {
@@ -95,13 +99,14 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
       const auto& cols = C::vjp_cols[ix];
       Wide acc = 0;
       for (int co = 0; co < G::co; ++co) {
-        const Wide align = S::align[static_cast<std::size_t>(co)];
+        // The channel's terms summed first, then aligned once by its shift 2^(S - s_co) (exact).
+        Wide part = 0;
         for (int a = 0; a < rows.count; ++a) {
           const std::int32_t* d_row = d + (static_cast<std::size_t>(co) * G::oh + rows.at[a]) * G::ow;
-          for (int j = 0; j < cols.count; ++j)
-            acc += Wide(L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], cols.tap[j])]) *
-                   (Wide(d_row[cols.at[j]]) * align);
+          const auto* w = &L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], 0)];
+          for (int j = 0; j < cols.count; ++j) part += Wide(w[cols.tap[j]]) * d_row[cols.at[j]];
         }
+        acc += part << (total - L::weight_shift[co]);
       }
       dx[row_start + static_cast<std::size_t>(ix)] =
           post(row_start + static_cast<std::size_t>(ix), requantize(acc, total, ok));
