@@ -95,8 +95,6 @@ class MaifController final : public LoopController, public MentalSimulation {
       throw std::invalid_argument("--maif-visual-slices (" + std::to_string(o.maif.visual_slices) +
                                   ") must be <= --maif-visual-period (" + std::to_string(o.maif.visual_period) +
                                   "): a frame's sliced work must end before the next frame's starts");
-    if (o.maif.visual_slices > 1 && o.maif.precision != "float")
-      throw std::invalid_argument("--maif-visual-slices > 1 needs --precision float (the fixed-point MAIF runs unsliced)");
     MaifRuntimeParameters p;
     p.dt = static_cast<float>(o.dt_s);
     p.tuning = tuning_of(o.maif);

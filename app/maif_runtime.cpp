@@ -65,6 +65,8 @@ struct FloatBundle {
   }
 };
 
+const Q* fixed_image(const float* image, std::vector<Q>& out);  // below: a Q15.16 copy, or nullptr
+
 // The fixed-point kernel and the Q15.16 copies of the images it reads (converted per call).
 template <class M, bool = kernel::QuantizedMaifModel<M>>
 struct FixedBundle {};
@@ -77,6 +79,14 @@ struct FixedBundle<M, true> {
   std::vector<Q> image = std::vector<Q>(M::image_size), goal_image = std::vector<Q>(M::image_size);
   std::vector<float> predicted = std::vector<float>(M::image_size);
   FixedBundle(const kernel::MaifParameters<Q, M>& p, const kernel::JointLimits<Q, kMaifJoints>& l) : kernel(p, l) {}
+  // The Q15.16 copy of an image to pass this step. visual_slices > 1: while a sequence is in flight the
+  // kernel reads the copies made on its starting step (maif.hpp's caller contract) and no other images,
+  // so they are left as they are; otherwise converted now.
+  const Q* image_for_step(const float* in, std::vector<Q>& out) const {
+    if (!in) return nullptr;
+    if (kernel.parameters().visual_slices > 1 && state.visual_sequence.active) return out.data();
+    return fixed_image(in, out);
+  }
 };
 
 }  // namespace
@@ -308,8 +318,8 @@ MaifStepResult MaifRuntime::step(const float* q, const float* qdot, const float*
   }
   MaifStepResult r;
   visit_fixed(*impl_, [&](auto& b) {
-    r = fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), fixed_image(image, b.image),
-                                   fixed_goal(q_goal, fixed_image(goal_image, b.goal_image)), new_frame));
+    r = fixed_result(b.kernel.step(b.state, b.workspace, fixed_sensors(q, qdot), b.image_for_step(image, b.image),
+                                   fixed_goal(q_goal, b.image_for_step(goal_image, b.goal_image)), new_frame));
   });
   return r;
 }
@@ -322,7 +332,7 @@ MaifStepResult MaifRuntime::imagine(const float* q_goal, const float* goal_image
   }
   MaifStepResult r;
   visit_fixed(*impl_, [&](auto& b) {
-    r = fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, fixed_image(goal_image, b.goal_image))));
+    r = fixed_result(b.kernel.imagine(b.state, b.workspace, fixed_goal(q_goal, b.image_for_step(goal_image, b.goal_image))));
   });
   return r;
 }

@@ -161,6 +161,15 @@ TEST_CASE("--maif-visual-slices: bad values give a one-line error and a non-zero
   check("--maif-visual-slices abc", "--maif-visual-slices");
   check("--maif-visual-period 10 --maif-visual-slices 20", "must be <= --maif-visual-period (10)");
   check("--maif-visual-period 100 --maif-visual-slices 50 --maif-k-a-v 1", "k_a_v");
-  check("--maif-visual-period 100 --maif-visual-slices 50 --precision q16", "--precision float");
-  check("--maif-visual-period 100 --maif-visual-slices 50 --precision q8", "--precision float");
+}
+
+// The fixed-point MAIF slices as well (maif_fixed.hpp): a short sliced run in Q15.16 with the int16
+// decoders, three frames each spread over 10 periods, runs without a non-finite step or a fault.
+TEST_CASE("--precision q16 with --maif-visual-slices: the sliced fixed-point pathway runs in the loop") {
+  const auto s = maif::test::run_sim("maif_q16_sliced", "--controller maif --precision q16 --maif-visual-period 10 "
+                                                        "--maif-visual-slices 10 --duration 0.03 --plots off");
+  CHECK(s["steps"] == 30);
+  CHECK(s["nan_steps"] == 0);
+  CHECK(s["faults"] == 0);
+  CHECK(s["config"]["maif_visual_slices"] == 10);
 }
