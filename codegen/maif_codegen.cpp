@@ -34,7 +34,7 @@
 // --quantize int16|int8 adds the integer form the fixed-point MAIF runs (quantize.hpp): per decoder
 // layer qweight[] (int16_t or int8_t, PyTorch layout), weight_shift[] (a power-of-two scale per output
 // channel), qbias[] with bias_fraction_bits, and for the model the pixel variances and their square
-// roots in Q1.30 (sigma_v_q30, sigma_v_sqrt_q30). The float arrays stay, so the model is still the
+// roots in Q1.30 (sigma_v_sqrt_q30; the inverse-variance mode squares it). The float arrays stay, so the model is still the
 // float kernel's (and the encoders, which run at start-up only, stay float). A second width in the
 // list (--quantize int16,int8) adds struct IDENT_q8 (or IDENT_q16): derived from IDENT, it redeclares
 // only the decoder layers' integer members, so one header and one object file carry both integer
@@ -327,11 +327,11 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
     << "  // pixel precision reads it from read-only data instead of computing a table at start-up.\n";
   declare_array(h, "  ", "sigma_v_sqrt", s.sigma_v.size());
   if (quantize_bits) {
-    h << "  // --quantize int" << quantize_bits << ": sigma_v and sqrt(sigma_v) in Q1.30 (raw int32), the fixed-point\n"
-      << "  // kernel's pixel precisions (sqrt in double, correctly rounded, then rounded to nearest).\n"
+    h << "  // --quantize int" << quantize_bits << ": sqrt(sigma_v) in Q1.30 (raw int32), the fixed-point kernel's\n"
+      << "  // pixel precisions (sqrt in double, correctly rounded, then rounded to nearest); the inverse-variance\n"
+      << "  // mode squares it (one table, not two: 4 bytes a pixel of flash).\n"
       << "  static constexpr int quantized_weight_bits = " << quantize_bits << ";\n"
       << "  static constexpr int pixel_fraction_bits = 30;\n"
-      << "  alignas(64) static const std::int32_t sigma_v_q30[" << s.sigma_v.size() << "];\n"
       << "  alignas(64) static const std::int32_t sigma_v_sqrt_q30[" << s.sigma_v.size() << "];\n";
   }
   h << "\n";
@@ -343,13 +343,11 @@ Generated generate(const Input& in, const std::string& ident, const std::string&
   for (std::size_t p = 0; p < s.sigma_v.size(); ++p) sigma_v_sqrt[p] = std::sqrt(s.sigma_v[p]);
   define_array(c, ident + "::sigma_v_sqrt", sigma_v_sqrt);
   if (quantize_bits) {
-    std::vector<std::int32_t> var_q30(s.sigma_v.size()), sqrt_q30(s.sigma_v.size());
+    std::vector<std::int32_t> sqrt_q30(s.sigma_v.size());
     for (std::size_t p = 0; p < s.sigma_v.size(); ++p) {
       if (!(s.sigma_v[p] >= 0 && s.sigma_v[p] <= 1)) throw std::runtime_error("--quantize: a pixel variance outside [0, 1]");
-      var_q30[p] = maif::codegen::to_q(s.sigma_v[p], 30, "a pixel variance");
       sqrt_q30[p] = maif::codegen::to_q(std::sqrt(static_cast<double>(s.sigma_v[p])), 30, "a pixel standard deviation");
     }
-    define_int_array(c, "std::int32_t", ident + "::sigma_v_q30", var_q30);
     define_int_array(c, "std::int32_t", ident + "::sigma_v_sqrt_q30", sqrt_q30);
   }
   emit_network(h, c, in, a.visual_decoder, ident, "visual_decoder", true, quantize_bits, int16_rows_from);

@@ -46,15 +46,20 @@ add_test(NAME m7_consumer_package
 # FC 256 -> 2048 as int16 rows, 1 MiB instead of 2), for the flash figure of a 2 MB part.
 option(MAIF_M7_MVAE128 "Cortex-M7 image measuring the shipped mvae128 MAIF per control period" OFF)
 set(MAIF_M7_MVAE128_FC_INT16_ROWS "" CACHE STRING "maif-codegen --fc-int16-rows for the mvae128 M7 image (empty: off)")
-# MAIF_M7_MVAE128_QUANTIZE=int16 adds the fixed-point MAIF over mvae128's int16 decoders to the image.
+# MAIF_M7_MVAE128_QUANTIZE=int16|int8 adds the fixed-point MAIF over mvae128's integer decoders to the
+# image; MAIF_M7_MVAE128_FIXED_ONLY leaves the float MAIF out (the fixed-point firmware's flash).
 set(MAIF_M7_MVAE128_QUANTIZE "" CACHE STRING "maif-codegen --quantize for the mvae128 M7 image (empty: float only)")
+option(MAIF_M7_MVAE128_FIXED_ONLY "the mvae128 M7 image runs only the fixed-point MAIF" OFF)
 if(MAIF_M7_MVAE128)
   maif_generate_model(TARGET maif_m7_model_mvae128 NAME mvae128 WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors
                       FC_INT16_ROWS "${MAIF_M7_MVAE128_FC_INT16_ROWS}" QUANTIZE "${MAIF_M7_MVAE128_QUANTIZE}")
   add_executable(maif_m7_mvae128 m7_mvae128_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
   target_link_libraries(maif_m7_mvae128 PRIVATE maif_m7_model_mvae128 maif_warnings)
-  if(MAIF_M7_MVAE128_QUANTIZE STREQUAL "int16")
-    target_compile_definitions(maif_m7_mvae128 PRIVATE MAIF_M7_MVAE128_Q16)
+  if(MAIF_M7_MVAE128_QUANTIZE)
+    target_compile_definitions(maif_m7_mvae128 PRIVATE MAIF_M7_MVAE128_FIXED)
+    if(MAIF_M7_MVAE128_FIXED_ONLY)
+      target_compile_definitions(maif_m7_mvae128 PRIVATE MAIF_M7_MVAE128_FIXED_ONLY)
+    endif()
   endif()
   target_include_directories(maif_m7_mvae128 PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)
   target_link_options(maif_m7_mvae128 PRIVATE --specs=rdimon.specs -nostartfiles

@@ -2,9 +2,11 @@
 // -DMAIF_M7_MVAE128=ON, tests/m7/CMakeLists.txt): the C++ kernel on the fast path, a camera frame and a
 // goal image every 100 periods (10 Hz at 1 kHz; deterministic patterns, the arithmetic's cost does not
 // depend on the pixel values), joint-only (no images), unsliced, and sliced over 50 and 100 periods; and
-// a frame every 1000 periods sliced over 1000. With MAIF_M7_MVAE128_Q16 (the model generated with
-// --quantize int16: -DMAIF_M7_MVAE128_QUANTIZE=int16) also the fixed-point MAIF (Maif<Q15_16, mvae128>,
-// its int16 decoders, maif_fixed.hpp) joint-only and sliced.
+// a frame every 1000 periods sliced over 1000. With MAIF_M7_MVAE128_FIXED (the model generated with
+// --quantize int16 or int8: -DMAIF_M7_MVAE128_QUANTIZE=int16|int8) also the fixed-point MAIF
+// (Maif<Q15_16, mvae128> over those integer decoders, maif_fixed.hpp) joint-only and sliced; with
+// MAIF_M7_MVAE128_FIXED_ONLY (-DMAIF_M7_MVAE128_FIXED_ONLY=ON) only that, so that the image links the
+// fixed-point firmware alone (its flash: arm-none-eabi-size).
 // QEMU's instruction count (tests/mps2/systick.hpp), not a real M7's cycles; a measurement, never a
 // pass/fail criterion. The model's controller, state and workspace are static (~0.73 MB of RAM); only the
 // decoders' weights are linked (--gc-sections drops the encoders and the int16 arrays).
@@ -12,7 +14,7 @@
 #include <cstdio>
 
 #include "maif/kernel/maif.hpp"
-#ifdef MAIF_M7_MVAE128_Q16
+#ifdef MAIF_M7_MVAE128_FIXED
 #include "maif/kernel/maif_fixed.hpp"
 #endif
 #include "maif/model/mvae128.hpp"
@@ -23,11 +25,13 @@ namespace {
 
 namespace k = maif::kernel;
 using Model = maif::model::mvae128;
+std::uint32_t durations[1024];
+
+#ifndef MAIF_M7_MVAE128_FIXED_ONLY
 using Kernel = k::Maif<float, Model, k::DecoderPath::fast>;
 Kernel::State state;
 Kernel::Workspace workspace;
 float camera_image[Model::image_size], goal_image[Model::image_size];
-std::uint32_t durations[1024];
 
 void measure(const char* name, int period, int slices, bool images, std::size_t periods, std::uint32_t calibration) {
   k::MaifParameters<float, Model> p = k::tuned_parameters<float, Model>(k::MaifTuning<float>{}, 0.001f);
@@ -61,8 +65,9 @@ void measure(const char* name, int period, int slices, bool images, std::size_t 
               slices, updates, faults);
   maif::mps2::report_steps("m7-mvae128", name, durations, periods, calibration);  // one step = one period
 }
+#endif
 
-#ifdef MAIF_M7_MVAE128_Q16
+#ifdef MAIF_M7_MVAE128_FIXED
 using Q = k::Q15_16;
 using FixedKernel = k::Maif<Q, Model, k::DecoderPath::fast>;
 FixedKernel::State fixed_state;
@@ -107,14 +112,16 @@ void measure_fixed(const char* name, int period, int slices, bool images, std::s
 int main() {
   maif::mps2::start_systick();
   const std::uint32_t calibration = maif::mps2::calibration_ticks();
-  std::printf("m7-mvae128: %u SysTick ticks for %u instructions (calibration); controller + state + workspace %u B\n",
-              static_cast<unsigned>(calibration), static_cast<unsigned>(maif::mps2::calibration_instructions),
+  std::printf("m7-mvae128: %u SysTick ticks for %u instructions (calibration)\n", static_cast<unsigned>(calibration),
+              static_cast<unsigned>(maif::mps2::calibration_instructions));
+  constexpr std::size_t periods = 300;  // three camera frames
+#ifndef MAIF_M7_MVAE128_FIXED_ONLY
+  std::printf("m7-mvae128: controller + state + workspace %u B\n",
               static_cast<unsigned>(sizeof(Kernel) + sizeof state + sizeof workspace));
   for (std::size_t i = 0; i < Model::image_size; ++i) {
     camera_image[i] = static_cast<float>(i % 29) / 28.0f;
     goal_image[i] = static_cast<float>(i % 17) / 16.0f;
   }
-  constexpr std::size_t periods = 300;  // three camera frames
   measure("joint-only", 100, 1, false, periods, calibration);
   measure("unsliced", 100, 1, true, periods, calibration);
   measure("sliced 50", 100, 50, true, periods, calibration);
@@ -122,8 +129,10 @@ int main() {
   // One frame per second, sliced over its 1000 periods: what fits beside the joint pathway (~278k of the
   // 480k per period; README, "Time-sliced visual pathway").
   measure("sliced 1000", 1000, 1000, true, 1000, calibration);
-#ifdef MAIF_M7_MVAE128_Q16
-  std::printf("m7-mvae128: Q16 controller + state + workspace %u B\n",
+#endif
+#ifdef MAIF_M7_MVAE128_FIXED
+  std::printf("m7-mvae128: Q16 (Q15.16 law, int%d decoders) controller + state + workspace %u B\n",
+              Model::quantized_weight_bits,
               static_cast<unsigned>(sizeof(FixedKernel) + sizeof fixed_state + sizeof fixed_workspace));
   for (std::size_t i = 0; i < Model::image_size; ++i) {
     fixed_camera[i] = Q::from_raw(static_cast<std::int32_t>((i % 29) * 2259));  // ~ (i % 29) / 29

@@ -13,7 +13,8 @@
 //                                   image   c_v = w^ e, w^ = w_p c <= 1           then k_v / c
 //                                 with c = visual_mask_scale (std mask: w^ = sqrt(Sigma_v,p)) or
 //                                 var_v_min (inverse variance: w^ = var_v_min / max(Sigma_v,p, var_v_min)),
-//                                 w^ in Q1.30 from the model's sigma_v_sqrt_q30 / sigma_v_q30
+//                                 w^ in Q1.30 from the model's sigma_v_sqrt_q30 (squared for the
+//                                 inverse variance)
 //   z step gains                  dt z_rate k_q and dt z_rate k_v / c, StepConstant<T> (Q4.27),
 //                                 formed once at construction
 //   beliefs mu', mu'', action u   IntegratorScalar<T>, as PAIF's (paif.hpp); dt k_a, dt k_mu P_mu'
@@ -48,10 +49,8 @@ namespace maif::kernel {
 template <class M>
 concept QuantizedMaifModel = MaifModel<M> && QuantizedDecoderLayers<typename M::visual_decoder> &&
                              QuantizedDecoderLayers<typename M::proprio_decoder> && requires {
-  { M::sigma_v_q30[0] } -> std::convertible_to<std::int32_t>;
   { M::sigma_v_sqrt_q30[0] } -> std::convertible_to<std::int32_t>;
   requires M::pixel_fraction_bits == 30;
-  requires model_detail::extent_of(M::sigma_v_q30) == M::image_size;
   requires model_detail::extent_of(M::sigma_v_sqrt_q30) == M::image_size;
 };
 
@@ -267,7 +266,9 @@ class Maif<Fixed<S, F>, Model, Path> {
   // w^_p = w_p c in Q1.30 (the header comment).
   PixelWeight pixel_weight(std::size_t p) const {
     if (parameters_.pixel_weighting == PixelWeighting::std_mask) return PixelWeight::from_raw(Model::sigma_v_sqrt_q30[p]);
-    const PixelWeight var = PixelWeight::from_raw(Model::sigma_v_q30[p]);
+    // Sigma_v,p as the square of its Q1.30 root (rounded once): the model keeps one table, not two.
+    const PixelWeight root = PixelWeight::from_raw(Model::sigma_v_sqrt_q30[p]);
+    const PixelWeight var = root * root;
     return var_v_min_ / (var > var_v_min_ ? var : var_v_min_);
   }
 
