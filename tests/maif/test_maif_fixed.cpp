@@ -123,6 +123,28 @@ TEST_CASE("fixed-point MAIF (int16 decoders, Q formats) follows the float MAIF a
   CHECK(closed_loop<Q>(pq, fixed_limits(), 1000).torques == q.torques);
 }
 
+TEST_CASE("fixed-point MAIF with the inverse-variance pixel weights (squared Q1.30 roots) follows the float MAIF") {
+  MaifParameters<float, Model> pf = float_parameters();
+  pf.pixel_weighting = PixelWeighting::inverse_variance;
+  pf.k_v = 1e-5f;  // w_p up to 1 / var_v_min = 1000: an image pull strong enough that unsquared roots fail
+  const MaifParameters<Q, Model> pq = fixed_parameters<Q>(pf);
+  REQUIRE(fixed_parameters_error(pq) == nullptr);
+  REQUIRE(Maif<Q, Model>(pq, fixed_limits()).constants_finite());
+  const Run f = closed_loop<float>(pf, panda_joint_limits<float>(), 1000);
+  const Run q = closed_loop<Q>(pq, fixed_limits(), 1000);
+  double worst = 0, scale = 0;
+  for (std::size_t k = 0; k < f.torques.size(); ++k)
+    for (std::size_t j = 0; j < 7; ++j) {
+      worst = std::fmax(worst, std::fabs(f.torques[k][j] - q.torques[k][j]));
+      scale = std::fmax(scale, std::fabs(f.torques[k][j]));
+    }
+  MESSAGE("inverse variance: largest float/Q16 torque difference over 1 s: " << worst << " N m (largest " << scale << ")");
+  CHECK(f.faults == 0);
+  CHECK(q.faults == 0);
+  CHECK(scale > 0.1);
+  CHECK(worst < 1e-3 * scale);
+}
+
 TEST_CASE("fixed-point MAIF faults: a sensor outside Q15.16 holds the torque; an overflowing law commits nothing") {
   const MaifParameters<Q, Model> pq = fixed_parameters<Q>(float_parameters());
   auto rig = std::make_unique<Rig<Q>>(pq, fixed_limits());
