@@ -8,7 +8,7 @@
 // Also reports the instructions each controller step took (worst, p99, mean over the trace), counted
 // as tests/mps2/systick.hpp describes: QEMU's instruction count, not a real M7's cycles (no caches,
 // no pipeline, no flash wait states), and never a pass/fail criterion. After the golden files, the
-// fixture32 MAIF runs through the C++ kernel (the C interface has no visual_slices yet) with a camera
+// fixture32 MAIF runs through the C++ kernel (the same kernel the C interface wraps) with a camera
 // frame and a goal image every 100 steps (a 10 Hz camera at 1 kHz): joint-only steps (no images), the
 // unsliced visual step and the visual pathway sliced over 50 and 100 steps, each reported per step
 // (one step = one 1 ms control period).
