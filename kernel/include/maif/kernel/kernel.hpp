@@ -29,6 +29,7 @@
 //                       packed layout of a transposed convolution's weights
 //   model.hpp           the model contract as concepts (MaifModel, MaifStartupModel)
 //   decoder_layers.hpp  one decoder layer's forward pass and input-VJP (reference and fast paths)
+//   int16_rows.hpp      a big FC layer's weights as int16 rows (maif-codegen --fc-int16-rows: flash)
 //   decoder.hpp         a whole decoder over a generated model's layer list, with its workspace
 //   encoder.hpp         the start-up estimate of z with the model's encoders
 //   maif_parameters.hpp MaifParameters (the paper's defaults) and MaifTuning (the one tuned set)
@@ -36,6 +37,8 @@
 //   maif_fixed.hpp      Maif<Fixed, QuantizedModel>: the MAIF step entirely in integers
 //   quantized_layers.hpp one decoder layer in integers (maif-codegen --quantize int16|int8 weights)
 //   quantized_decoder.hpp a whole quantised decoder in integers, with its workspace
+//   sliced_decoder.hpp  a decoder's forward, pixel stage and VJP as resumable work units (visual_slices)
+//   quantized_sliced_decoder.hpp the same units in integers (the fixed-point MAIF's sliced pathway)
 // and the C interface over all three (maif/maif.h, C99; implemented in kernel/c_abi/, one library per
 // generated model), which places controller, state and workspace in one caller-provided block.
 // build_checks.hpp (included by every header) refuses -ffast-math and -ffinite-math-only.
