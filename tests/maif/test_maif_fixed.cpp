@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "maif/kernel/maif.hpp"
@@ -86,6 +87,17 @@ Run closed_loop(const MaifParameters<T, Model>& p, const JointLimits<T, 7>& limi
   return run;
 }
 
+// The largest |float - fixed| torque over a run, and the largest float torque.
+std::pair<double, double> torque_gap(const Run& f, const Run& q) {
+  double worst = 0, scale = 0;
+  for (std::size_t k = 0; k < f.torques.size(); ++k)
+    for (std::size_t j = 0; j < 7; ++j) {
+      worst = std::fmax(worst, std::fabs(f.torques[k][j] - q.torques[k][j]));
+      scale = std::fmax(scale, std::fabs(f.torques[k][j]));
+    }
+  return {worst, scale};
+}
+
 JointLimits<Q, 7> fixed_limits() {
   const auto f = panda_joint_limits<float>();
   JointLimits<Q, 7> l{};
@@ -104,12 +116,7 @@ TEST_CASE("fixed-point MAIF (int16 decoders, Q formats) follows the float MAIF a
   REQUIRE(Maif<Q, Model>(pq, fixed_limits()).constants_finite());
   const Run f = closed_loop<float>(float_parameters(), panda_joint_limits<float>(), 1000);
   const Run q = closed_loop<Q>(pq, fixed_limits(), 1000);
-  double worst = 0, scale = 0;
-  for (std::size_t k = 0; k < f.torques.size(); ++k)
-    for (std::size_t j = 0; j < 7; ++j) {
-      worst = std::fmax(worst, std::fabs(f.torques[k][j] - q.torques[k][j]));
-      scale = std::fmax(scale, std::fabs(f.torques[k][j]));
-    }
+  const auto [worst, scale] = torque_gap(f, q);
   MESSAGE("largest float/Q16 torque difference over 1 s: " << worst << " N m (largest torque " << scale
                                                             << " N m); joint goal error after 1 s: float "
                                                             << f.final_goal_error << " rad, Q16 " << q.final_goal_error
@@ -132,12 +139,7 @@ TEST_CASE("fixed-point MAIF with the inverse-variance pixel weights (squared Q1.
   REQUIRE(Maif<Q, Model>(pq, fixed_limits()).constants_finite());
   const Run f = closed_loop<float>(pf, panda_joint_limits<float>(), 1000);
   const Run q = closed_loop<Q>(pq, fixed_limits(), 1000);
-  double worst = 0, scale = 0;
-  for (std::size_t k = 0; k < f.torques.size(); ++k)
-    for (std::size_t j = 0; j < 7; ++j) {
-      worst = std::fmax(worst, std::fabs(f.torques[k][j] - q.torques[k][j]));
-      scale = std::fmax(scale, std::fabs(f.torques[k][j]));
-    }
+  const auto [worst, scale] = torque_gap(f, q);
   MESSAGE("inverse variance: largest float/Q16 torque difference over 1 s: " << worst << " N m (largest " << scale << ")");
   CHECK(f.faults == 0);
   CHECK(q.faults == 0);

@@ -298,16 +298,6 @@ TEST_CASE("a fault step mid-sequence: refused input runs no slice, a later fault
 // The fixed-point MAIF (maif_fixed.hpp) over fixture32's int16 decoders, started as the float rig.
 using QModel = maif::model::fixture32_q16;
 
-JointLimits<Q15_16, 7> fixed_limits() {
-  const auto f = panda_joint_limits<float>();
-  JointLimits<Q15_16, 7> l{};
-  for (std::size_t j = 0; j < 7; ++j) {
-    l.tau_max[j] = Q15_16(f.tau_max[j]);
-    l.dtau_max[j] = Q15_16(f.dtau_max[j]);
-  }
-  return l;
-}
-
 template <DecoderPath Path>
 struct FixedRig {
   using K = Maif<Q15_16, QModel, Path>;
@@ -326,7 +316,7 @@ struct FixedRig {
           f.visual_slices = slices;
           return fixed_parameters<Q15_16>(f);
         }(),
-             fixed_limits()) {
+             panda_joint_limits<Q15_16>()) {
     REQUIRE(fixed_parameters_error(maif.parameters()) == nullptr);
     auto f = std::make_unique<Rig<DecoderPath::reference>>(parameters(10, 1));  // images, joints and z0 in float
     for (std::size_t p = 0; p < kPixels; ++p) {
