@@ -397,13 +397,27 @@ int main(int argc, char** argv) {
                  "each further width as a derived model IDENT_q8 / IDENT_q16")
       ->delimiter(',')
       ->check(CLI::IsMember({"int16", "int8"}));
-  std::size_t int16_rows_from = 0;
+  long long int16_rows_from = 0;
   app.add_option("--fc-int16-rows", int16_rows_from,
                  "decoder FC layers with at least this many weights also carry them as int16 rows with a "
                  "power-of-two scale per row, which the fast path reads (half the flash; int16_rows.hpp); "
                  "0 (the default) turns it off")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            if (v.empty() || v.size() > 12 || v.find_first_not_of("0123456789") != std::string::npos)
+              return "must be a whole number of weights >= 0 (0: off), not '" + v + "'";
+            return "";
+          },
+          "COUNT"))
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {  // one line, as every other error of this tool
+    std::fprintf(stderr, "maif-codegen: %s\n", e.what());
+    return 1;
+  }
   try {
     const Input in = read_input(weights);
     if (ident.empty()) ident = std::string(in.model.model.arch.name);
@@ -421,7 +435,8 @@ int main(int argc, char** argv) {
       quantize_bits.push_back(bits);
     }
     const Generated g =
-        generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits, int16_rows_from);
+        generate(in, ident, std::filesystem::path(weights).filename().string(), quantize_bits,
+                 static_cast<std::size_t>(int16_rows_from));
     std::error_code ec;
     std::filesystem::create_directories(out_dir, ec);
     if (ec) {

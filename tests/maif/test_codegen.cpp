@@ -192,5 +192,40 @@ TEST_CASE("maif-codegen --quantize int16,int8: one header with both integer form
   CHECK_FALSE(fs::exists(scratch / "twice" / "fixture32.hpp"));
   r = codegen(fixture, scratch / "int4", "--quantize int4");
   CHECK(r.status != 0);
+  CHECK(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n') == 1);
   CHECK_FALSE(fs::exists(scratch / "int4" / "fixture32.hpp"));
+}
+
+TEST_CASE("maif-codegen --fc-int16-rows: rows for the FC layers that large, the same bytes twice; bad values refused") {
+  fs::create_directories(scratch);
+  const std::string fixture = std::string(MAIF_SOURCE_DIR) + "/data/golden/fixture32.safetensors";
+  for (const char* dir : {"rows_a", "rows_b"}) {
+    fs::remove_all(scratch / dir);
+    REQUIRE(codegen(fixture, scratch / dir, "--fc-int16-rows 1024").status == 0);
+  }
+  const std::string header = read_text(scratch / "rows_a" / "fixture32.hpp");
+  CHECK(header == read_text(scratch / "rows_b" / "fixture32.hpp"));
+  CHECK(read_text(scratch / "rows_a" / "fixture32.cpp") == read_text(scratch / "rows_b" / "fixture32.cpp"));
+  // fixture32's FC 64 -> 512 (32,768 weights) and its joint decoder's FC 64 -> 32 (2,048) get rows; the
+  // last joint layer (32 -> 7, 224 weights) does not, nor does any encoder layer.
+  std::size_t rows = 0;
+  const std::string declaration = "static const std::int16_t row_weights[";
+  for (std::size_t at = header.find(declaration); at != std::string::npos; at = header.find(declaration, at + 1)) ++rows;
+  CHECK(rows == 2);
+  CHECK(header.find(declaration + "32768]") != std::string::npos);
+  CHECK(header.find(declaration + "2048]") != std::string::npos);
+  // Off by default.
+  fs::remove_all(scratch / "rows_off");
+  REQUIRE(codegen(fixture, scratch / "rows_off").status == 0);
+  CHECK(read_text(scratch / "rows_off" / "fixture32.hpp").find("row_weights") == std::string::npos);
+  for (const char* bad : {"-1", "many", "1.5"}) {
+    CAPTURE(bad);
+    fs::remove_all(scratch / "rows_bad");
+    const Run r = codegen(fixture, scratch / "rows_bad", std::string("--fc-int16-rows ") + bad);
+    CHECK(r.status != 0);
+    CHECK(r.stderr_text.rfind("maif-codegen: ", 0) == 0);
+    CHECK(std::count(r.stderr_text.begin(), r.stderr_text.end(), '\n') == 1);
+    CHECK(r.stderr_text.find("--fc-int16-rows") != std::string::npos);
+    CHECK_FALSE(fs::exists(scratch / "rows_bad" / "fixture32.hpp"));
+  }
 }
