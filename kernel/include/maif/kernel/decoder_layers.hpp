@@ -199,7 +199,11 @@ struct ConvTPlan {
 #else
   static constexpr int block_j = 8;
 #endif
-  static constexpr int round_up(int n) { return (n + block_j - 1) / block_j * block_j; }
+  // The shifted GEMMs' length: a multiple of half a block (one vector register where the build has
+  // vectors), their last block a half one when needed, rather than a whole block: mvae128's 8x8 layer
+  // (80 values of j per phase) then computes 80, not 96. The values of j beyond the plane are dropped
+  // either way; the sums of every j are the same whatever the blocking.
+  static constexpr int round_up(int n) { return (n + block_j / 2 - 1) / (block_j / 2) * (block_j / 2); }
 
   struct Phase {
     int py = 0, px = 0, rows = 0, cols = 0;
@@ -259,7 +263,7 @@ struct ConvTPlan {
 };
 
 // out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[o * WO + i * WI + t] * in[i * in_stride + j + shift[t]]
-// for o < NO and j < N (N a multiple of J). Block: OB outputs x J values of j; the inputs of
+// for o < NO and j < N (N a multiple of J / 2: the last block may be half a one). Block: OB outputs x J values of j; the inputs of
 // a (i, t) pair are loaded once per block and used OB times. The weight strides: WO = NI * NT, WI = NT
 // for weights stored [o][i][t] (the forward pass: the packed layout's [out_c][in_c][slot]); WO = NT,
 // WI = NO * NT for the same array read transposed (the VJP, whose outputs are the input channels).
@@ -273,24 +277,28 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
   }
 #endif
   constexpr int OB = output_block(NO);
-  static_assert(N % J == 0, "N must be a multiple of the block");
-  for (int o0 = 0; o0 < NO; o0 += OB) {
-    for (int j0 = 0; j0 < N; j0 += J) {
-      T acc[OB][J];
-      for (int ob = 0; ob < OB; ++ob)
-        for (int jj = 0; jj < J; ++jj) acc[ob][jj] = accumulate ? out[(o0 + ob) * out_stride + j0 + jj] : T(0);
-      for (int i = 0; i < NI; ++i) {
-        for (int t = 0; t < NT; ++t) {
-          const T* src = in + i * in_stride + shift[t] + j0;
-          for (int ob = 0; ob < OB; ++ob) {
-            const T wv = T(w[(o0 + ob) * WO + i * WI + t]);
-            for (int jj = 0; jj < J; ++jj) acc[ob][jj] += wv * src[jj];
-          }
+  static_assert(J % 2 == 0 && N % (J / 2) == 0, "N must be a multiple of half the block");
+  // One block of OB outputs x JB values of j from j0.
+  const auto block = [&]<int JB>(int o0, int j0) {
+    T acc[OB][JB];
+    for (int ob = 0; ob < OB; ++ob)
+      for (int jj = 0; jj < JB; ++jj) acc[ob][jj] = accumulate ? out[(o0 + ob) * out_stride + j0 + jj] : T(0);
+    for (int i = 0; i < NI; ++i) {
+      for (int t = 0; t < NT; ++t) {
+        const T* src = in + i * in_stride + shift[t] + j0;
+        for (int ob = 0; ob < OB; ++ob) {
+          const T wv = T(w[(o0 + ob) * WO + i * WI + t]);
+          for (int jj = 0; jj < JB; ++jj) acc[ob][jj] += wv * src[jj];
         }
       }
-      for (int ob = 0; ob < OB; ++ob)
-        for (int jj = 0; jj < J; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
     }
+    for (int ob = 0; ob < OB; ++ob)
+      for (int jj = 0; jj < JB; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
+  };
+  constexpr int whole = N / J * J;
+  for (int o0 = 0; o0 < NO; o0 += OB) {
+    for (int j0 = 0; j0 < whole; j0 += J) block.template operator()<J>(o0, j0);
+    if constexpr (whole < N) block.template operator()<J / 2>(o0, whole);
   }
 }
 

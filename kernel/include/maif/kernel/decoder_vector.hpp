@@ -121,17 +121,20 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
                                 const float* w, const std::array<int, NT>& shift, bool accumulate) {
   constexpr int OB = output_block(NO);
   constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  static_assert(J % float_lanes == 0 && N % float_lanes == 0, "blocks of whole vectors");
   constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
   constexpr int wide_j = wide_jv * float_lanes;
   constexpr int wide_end = N / wide_j * wide_j;
+  constexpr int j_end = wide_end + (N - wide_end) / J * J;  // then one vector at a time to N
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
     for (int j0 = 0; j0 < wide_end; j0 += wide_j)
       shifted_gemm_block<OB, wide_jv, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
-    for (int j0 = wide_end; j0 < N; j0 += J)
+    for (int j0 = wide_end; j0 < j_end; j0 += J)
       shifted_gemm_block<OB, JV, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+    for (int j0 = j_end; j0 < N; j0 += float_lanes)
+      shifted_gemm_block<OB, 1, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
   }
 }
 
@@ -219,10 +222,11 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
                                        const std::array<std::array<int, NT>, PH>& shift) {
   constexpr int OB = output_block(NO);
   constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % J == 0, "blocks of whole vectors");
+  static_assert(J % float_lanes == 0 && N % float_lanes == 0, "blocks of whole vectors");
   constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
   constexpr int wide_j = wide_jv * float_lanes;
   constexpr int wide_end = N / wide_j * wide_j;
+  constexpr int j_end = wide_end + (N - wide_end) / J * J;  // then one vector at a time to N
   constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
@@ -230,9 +234,12 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
     for (int j0 = 0; j0 < wide_end; j0 += wide_j)
       shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
                                                          phase_w_stride, shift);
-    for (int j0 = wide_end; j0 < N; j0 += J)
+    for (int j0 = wide_end; j0 < j_end; j0 += J)
       shifted_gemm_phases_block<OB, JV, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
                                                     phase_w_stride, shift);
+    for (int j0 = j_end; j0 < N; j0 += float_lanes)
+      shifted_gemm_phases_block<OB, 1, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
+                                                   phase_w_stride, shift);
   }
 }
 
