@@ -118,7 +118,7 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
 }  // namespace quantized_sliced_detail
 
 // Runs units from `cursor` until cursor.work_done >= target, or to the end when `to_end`, as
-// run_sliced_decoder (sliced_decoder.hpp). z: the decoder input (raw words, FZ fraction bits; every
+// run_sliced_decoder (sliced_decoder.hpp; both on its run_sliced_stages). z: the decoder input (raw words, FZ fraction bits; every
 // layer output has FA); dz: where layer 0's input cotangents go (the cotangent format of the pixel
 // stage); pixel(std::size_t p, std::int32_t g_p) -> std::int32_t: the cotangent dL/dg_p (raw word) for
 // output g_p, called once per pixel in ascending p. ok: cleared on an overflow (header comment).
@@ -126,80 +126,49 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
 template <int FZ, int FA, class Layers, std::uint32_t PixelWork, class PixelStage>
 bool run_quantized_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool to_end, const std::int32_t* z,
                                   QuantizedDecoderWorkspace<Layers>& ws, std::int32_t* dz, bool& ok, PixelStage&& pixel) {
-  using Plan = SlicedDecoderPlan<Layers, PixelWork>;
-  using Shape = typename Plan::Shape;
+  using Shape = DecoderShape<Layers>;
   using Schedule = QuantizedDecoderSchedule<Layers>;
-  constexpr std::uint32_t L = Plan::layer_count;
-  const auto more = [&] { return to_end || cursor.work_done < target; };
-  const auto next_stage = [&] {
-    ++cursor.stage;
-    cursor.element = 0;
-  };
-  while (cursor.stage < Plan::done_stage && more()) {
-    const std::uint32_t stage = cursor.stage;
-    if (stage < L) {
-      if (stage == 0 && cursor.element == 0) ok = quantized_detail::none_is_marker(z, Shape::input_size) && ok;
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((stage == I ? [&] {
-          using Layer = typename Shape::template layer<I>;
-          const std::int32_t* x = I == 0 ? z : ws.buffer(Schedule::buffer_of(I + 1));  // (I - 1) mod 2
-          std::int32_t* y = ws.buffer(Schedule::buffer_of(I));
-          constexpr std::uint32_t n = sliced_detail::forward_units<Layer>();
-          constexpr std::size_t unit_values =
-              Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
-          while (cursor.element < n && more()) {
-            const std::uint32_t e = cursor.element++;
-            cursor.work_done += quantized_sliced_detail::forward_unit<Layer, I == 0 ? FZ : FA, FA>(x, y, e, ok);
-            if constexpr (Schedule::template relu<I>) {
-              std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
-              for (std::size_t v = e * unit_values; v < (e + 1) * unit_values; ++v)
-                quantized_sliced_detail::set_bit(bits, v, y[v] > 0);
-            }
-          }
-          if (cursor.element == n) next_stage();
-        }() : void()), ...);
-      }(std::make_index_sequence<Shape::count>{});
-    } else if (stage == L) {
-      constexpr std::size_t last = Shape::count - 1;
-      std::int32_t* d = ws.output_cotangent();  // == output(): pixel p's cotangent replaces g_p once read
-      constexpr std::uint32_t n = static_cast<std::uint32_t>(Shape::output_size);
-      while (cursor.element < n && more()) {
-        const std::uint32_t p = cursor.element++;
-        const std::int32_t c = pixel(std::size_t{p}, d[p]);
-        ok = ok && c != quantized_detail::marker;
-        if constexpr (Schedule::template relu<last>) {
-          d[p] = quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[last], p) ? c : 0;
-        } else {
-          d[p] = c;
-        }
-        cursor.work_done += PixelWork;
-      }
-      if (cursor.element == n) next_stage();
-    } else {
-      const std::uint32_t m = stage - L - 1;  // VJP of layer L - 1 - m
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((m == L - 1 - I ? [&] {
-          using Layer = typename Shape::template layer<I>;
-          const std::int32_t* d = ws.buffer(Schedule::buffer_of(I));
-          std::int32_t* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
-          constexpr std::uint32_t n = sliced_detail::vjp_units<Layer>();
-          const auto post = [&ws](std::size_t index, std::int32_t r) {
-            if constexpr (I > 0 && Schedule::template relu<(I > 0 ? I - 1 : 0)>) {
-              return quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[I - 1], index) ? r : 0;
-            } else {
-              (void)ws;
-              (void)index;
-              return r;
-            }
-          };
-          while (cursor.element < n && more())
-            cursor.work_done += quantized_sliced_detail::vjp_unit<Layer>(d, dx, cursor.element++, ok, post);
-          if (cursor.element == n) next_stage();
-        }() : void()), ...);
-      }(std::make_index_sequence<Shape::count>{});
+  const auto forward = [&]<std::size_t I>(std::uint32_t e) {
+    using Layer = typename Shape::template layer<I>;
+    if (I == 0 && e == 0) ok = quantized_detail::none_is_marker(z, Shape::input_size) && ok;
+    const std::int32_t* x = I == 0 ? z : ws.buffer(Schedule::buffer_of(I + 1));  // (I - 1) mod 2
+    std::int32_t* y = ws.buffer(Schedule::buffer_of(I));
+    constexpr std::size_t unit_values =
+        Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
+    const std::uint32_t work = quantized_sliced_detail::forward_unit<Layer, I == 0 ? FZ : FA, FA>(x, y, e, ok);
+    if constexpr (Schedule::template relu<I>) {
+      std::uint32_t* bits = ws.relu_bits.data() + Schedule::bits_offset[I];
+      for (std::size_t v = e * unit_values; v < (e + 1) * unit_values; ++v) quantized_sliced_detail::set_bit(bits, v, y[v] > 0);
     }
-  }
-  return cursor.stage >= Plan::done_stage;
+    return work;
+  };
+  const auto pixel_unit = [&](std::uint32_t p) {
+    constexpr std::size_t last = Shape::count - 1;
+    std::int32_t* d = ws.output_cotangent();  // == output(): pixel p's cotangent replaces g_p once read
+    const std::int32_t c = pixel(std::size_t{p}, d[p]);
+    ok = ok && c != quantized_detail::marker;
+    if constexpr (Schedule::template relu<last>) {
+      d[p] = quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[last], p) ? c : 0;
+    } else {
+      d[p] = c;
+    }
+  };
+  const auto vjp = [&]<std::size_t I>(std::uint32_t e) {
+    using Layer = typename Shape::template layer<I>;
+    const std::int32_t* d = ws.buffer(Schedule::buffer_of(I));
+    std::int32_t* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
+    const auto post = [&ws](std::size_t index, std::int32_t r) {
+      if constexpr (I > 0 && Schedule::template relu<(I > 0 ? I - 1 : 0)>) {
+        return quantized_detail::bit(ws.relu_bits.data() + Schedule::bits_offset[I - 1], index) ? r : 0;
+      } else {
+        (void)ws;
+        (void)index;
+        return r;
+      }
+    };
+    return quantized_sliced_detail::vjp_unit<Layer>(d, dx, e, ok, post);
+  };
+  return run_sliced_stages<Layers, PixelWork>(cursor, target, to_end, forward, pixel_unit, vjp);
 }
 
 }  // namespace maif::kernel

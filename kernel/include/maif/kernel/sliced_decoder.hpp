@@ -423,6 +423,55 @@ constexpr std::uint32_t sliced_decoder_target(std::uint32_t total, std::uint32_t
   return k * share + (k < rest ? k : rest);
 }
 
+// The sequence's control flow, shared by the float sequence (run_sliced_decoder below) and the integer
+// one (quantized_sliced_decoder.hpp): runs units from `cursor` until cursor.work_done >= target, or to
+// the end of the sequence when `to_end`, stage after stage, each unit through its stage's callback:
+//   forward.template operator()<I>(e) -> work   unit e of layer I's forward pass
+//   pixel(p)                                     pixel unit p (counts PixelWork)
+//   vjp.template operator()<I>(e) -> work        unit e of layer I's input-VJP (layers L-1 down to 0)
+// Returns true when the sequence is complete.
+template <class Layers, std::uint32_t PixelWork, class Forward, class Pixel, class Vjp>
+bool run_sliced_stages(SlicedDecoderCursor& cursor, std::uint32_t target, bool to_end, Forward&& forward, Pixel&& pixel,
+                       Vjp&& vjp) {
+  using Plan = SlicedDecoderPlan<Layers, PixelWork>;
+  using Shape = typename Plan::Shape;
+  constexpr std::uint32_t L = Plan::layer_count;
+  const auto more = [&] { return to_end || cursor.work_done < target; };
+  // The units of the current stage (n of them) while work is owed, then on to the next stage when done.
+  const auto run_stage = [&](std::uint32_t n, auto&& unit) {
+    while (cursor.element < n && more()) cursor.work_done += unit(cursor.element++);
+    if (cursor.element == n) {
+      ++cursor.stage;
+      cursor.element = 0;
+    }
+  };
+  while (cursor.stage < Plan::done_stage && more()) {
+    const std::uint32_t stage = cursor.stage;
+    if (stage < L) {
+      [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((stage == I ? run_stage(sliced_detail::forward_units<typename Shape::template layer<I>>(),
+                                 [&](std::uint32_t e) { return forward.template operator()<I>(e); })
+                     : void()),
+         ...);
+      }(std::make_index_sequence<Shape::count>{});
+    } else if (stage == L) {
+      run_stage(static_cast<std::uint32_t>(Shape::output_size), [&](std::uint32_t p) {
+        pixel(p);
+        return PixelWork;
+      });
+    } else {
+      const std::uint32_t m = stage - L - 1;  // VJP of layer L - 1 - m
+      [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((m == L - 1 - I ? run_stage(sliced_detail::vjp_units<typename Shape::template layer<I>>(),
+                                     [&](std::uint32_t e) { return vjp.template operator()<I>(e); })
+                         : void()),
+         ...);
+      }(std::make_index_sequence<Shape::count>{});
+    }
+  }
+  return cursor.stage >= Plan::done_stage;
+}
+
 // Runs units from `cursor` until cursor.work_done >= target, or to the end of the sequence when
 // `to_end`. z: the decoder input (Shape::input_size values); dz: where layer 0's input cotangents go;
 // pixel(std::size_t p, T g_p) -> T: the pixel stage's dL/dg_p for output value g_p (called once per
@@ -430,74 +479,43 @@ constexpr std::uint32_t sliced_decoder_target(std::uint32_t total, std::uint32_t
 template <class T, class Layers, std::uint32_t PixelWork, class PixelStage>
 bool run_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t target, bool to_end, const T* z,
                         DecoderWorkspace<T, Layers>& ws, T* dz, PixelStage&& pixel) {
-  using Plan = SlicedDecoderPlan<Layers, PixelWork>;
-  using Shape = typename Plan::Shape;
-  constexpr std::uint32_t L = Plan::layer_count;
-  const auto more = [&] { return to_end || cursor.work_done < target; };
-  const auto next_stage = [&] {
-    ++cursor.stage;
-    cursor.element = 0;
-  };
+  using Shape = DecoderShape<Layers>;
   using Schedule = DecoderSchedule<Layers>;
-  while (cursor.stage < Plan::done_stage && more()) {
-    const std::uint32_t stage = cursor.stage;
-    if (stage < L) {
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((stage == I ? [&] {
-          using Layer = typename Shape::template layer<I>;
-          const T* x = ws.template layer_input<I>(z);
-          T* y = ws.template layer_output<I>();
-          constexpr std::uint32_t n = sliced_detail::forward_units<Layer>();
-          // A unit's values: one (fully connected) or one output row (transposed convolution).
-          constexpr std::size_t unit_values =
-              Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
-          while (cursor.element < n && more()) {
-            const std::uint32_t e = cursor.element++;
-            cursor.work_done += sliced_detail::forward_unit<T, Layer>(x, y, e);
-            decoder_detail::keep_activation<T, Layers, I>(ws, y, e * unit_values, (e + 1) * unit_values);
-          }
-          if (cursor.element == n) next_stage();
-        }() : void()), ...);
-      }(std::make_index_sequence<Shape::count>{});
-    } else if (stage == L) {
-      using Last = typename Shape::template layer<Shape::count - 1>;
-      const T* g = ws.output();
-      T* d = ws.output_cotangent();
-      constexpr std::uint32_t n = static_cast<std::uint32_t>(Shape::output_size);
-      while (cursor.element < n && more()) {
-        const std::uint32_t p = cursor.element++;
-        d[p] = scale_fc_row<T, Last>(decoder_detail::activation_vjp<Last::desc.activation>(g[p], pixel(std::size_t{p}, g[p])), p);
-        cursor.work_done += PixelWork;
+  const auto forward = [&]<std::size_t I>(std::uint32_t e) {
+    using Layer = typename Shape::template layer<I>;
+    T* y = ws.template layer_output<I>();
+    // A unit's values: one (fully connected) or one output row (transposed convolution).
+    constexpr std::size_t unit_values =
+        Layer::desc.kind == LayerKind::fully_connected ? 1 : static_cast<std::size_t>(Layer::desc.out.w);
+    const std::uint32_t work = sliced_detail::forward_unit<T, Layer>(ws.template layer_input<I>(z), y, e);
+    decoder_detail::keep_activation<T, Layers, I>(ws, y, e * unit_values, (e + 1) * unit_values);
+    return work;
+  };
+  const auto pixel_unit = [&](std::uint32_t p) {
+    using Last = typename Shape::template layer<Shape::count - 1>;
+    const T g = ws.output()[p];
+    ws.output_cotangent()[p] =
+        scale_fc_row<T, Last>(decoder_detail::activation_vjp<Last::desc.activation>(g, pixel(std::size_t{p}, g)), p);
+  };
+  const auto vjp = [&]<std::size_t I>(std::uint32_t e) {
+    using Layer = typename Shape::template layer<I>;
+    const T* d = ws.buffer(Schedule::buffer_of(I));
+    T* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
+    const auto post = [&ws](std::size_t index, T v) {
+      if constexpr (I == 0) {
+        (void)ws;
+        (void)index;
+        return v;
+      } else {
+        // Layer I - 1's output cotangent, its activation derivative and (int16 rows) its row scale applied.
+        using Previous = typename Shape::template layer<(I > 0 ? I - 1 : 0)>;
+        return scale_fc_row<T, Previous>(decoder_detail::kept_activation_vjp<T, Layers, (I > 0 ? I - 1 : 0)>(ws, index, v),
+                                         index);
       }
-      if (cursor.element == n) next_stage();
-    } else {
-      const std::uint32_t m = stage - L - 1;  // VJP of layer L - 1 - m
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((m == L - 1 - I ? [&] {
-          using Layer = typename Shape::template layer<I>;
-          const T* d = ws.buffer(Schedule::buffer_of(I));
-          T* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
-          constexpr std::uint32_t n = sliced_detail::vjp_units<Layer>();
-          const auto post = [&ws](std::size_t index, T v) {
-            if constexpr (I == 0) {
-              (void)ws;
-              (void)index;
-              return v;
-            } else {
-              // Layer I - 1's output cotangent, its activation derivative and (int16 rows) its row scale applied.
-              using Previous = typename Shape::template layer<(I > 0 ? I - 1 : 0)>;
-              return scale_fc_row<T, Previous>(decoder_detail::kept_activation_vjp<T, Layers, (I > 0 ? I - 1 : 0)>(ws, index, v),
-                                               index);
-            }
-          };
-          while (cursor.element < n && more())
-            cursor.work_done += sliced_detail::vjp_unit<T, Layer>(d, dx, cursor.element++, post);
-          if (cursor.element == n) next_stage();
-        }() : void()), ...);
-      }(std::make_index_sequence<Shape::count>{});
-    }
-  }
-  return cursor.stage >= Plan::done_stage;
+    };
+    return sliced_detail::vjp_unit<T, Layer>(d, dx, e, post);
+  };
+  return run_sliced_stages<Layers, PixelWork>(cursor, target, to_end, forward, pixel_unit, vjp);
 }
 
 }  // namespace maif::kernel
