@@ -8,6 +8,12 @@ add_executable(maif_m7_golden m7_golden_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps
 target_link_libraries(maif_m7_golden PRIVATE maif_golden_check maif_c_fixture32 maif_model_fixture32 maif_warnings)
 target_compile_definitions(maif_m7_golden PRIVATE MAIF_GOLDEN_DIR="${MAIF_DATA_DIR}/golden")
 target_include_directories(maif_m7_golden PRIVATE ${PROJECT_SOURCE_DIR}/tests/mps2)
+# The harness's own instruction counts instantiate the kernel's templates (Maif<float, fixture32>) that
+# the C interface's replayed step instantiates too: the same functions, which the linker keeps one copy
+# of. Compiled with FMA contraction (the M7 has VFMA), the harness's copy could be the one the golden
+# replay runs, and the replay would no longer be the pinned -ffp-contract=off build (a GEMM the compiler
+# kept out of line did exactly that). So the harness pins it as well.
+target_compile_options(maif_m7_golden PRIVATE -ffp-contract=off)
 target_link_options(maif_m7_golden PRIVATE --specs=rdimon.specs -nostartfiles
                     -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/maif_m7_golden.map)
 set_target_properties(maif_m7_golden PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)

@@ -76,6 +76,14 @@ using ConvTK3S2Sigmoid = TestLayer<maif::nets::conv_t({3, 4, 4}, 2, 3, 2, 1, Act
 using ConvT1x1 = TestLayer<maif::nets::conv_t({1, 4, 4}, 4, 1, 1, 0, Activation::relu), 6>;
 using ConvTK5S3 = TestLayer<maif::nets::conv_t({2, 3, 3}, 2, 5, 3, 2, Activation::identity), 7>;
 using ConvTK4S2NoPad = TestLayer<maif::nets::conv_t({2, 3, 2}, 5, 4, 2, 0, Activation::tanh_relu), 8>;
+// Phase planes whose rows are whole vectors (16 or 32 columns, padded width 18 or 34), so that the fast
+// path computes each row's valid columns (ConvTPlan::j_range): one vector per row with two output
+// channels (several rows per register block; the VJP with all phases in one GEMM), two per row with
+// eight (blocks along the row; the VJP phase by phase, accumulating), one output channel (wide blocks
+// of rows, five rows leaving a remainder).
+using ConvTRowsCo2 = TestLayer<maif::nets::conv_t({3, 16, 16}, 2, 4, 2, 1, Activation::relu), 9>;
+using ConvTRowsCo8 = TestLayer<maif::nets::conv_t({8, 6, 32}, 8, 4, 2, 1, Activation::identity), 10>;
+using ConvTRowsCo1 = TestLayer<maif::nets::conv_t({4, 5, 16}, 1, 4, 2, 1, Activation::tanh_relu), 11>;
 }  // namespace fixtures
 
 }  // namespace maif::test

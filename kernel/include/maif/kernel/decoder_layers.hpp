@@ -204,6 +204,18 @@ struct ConvTPlan {
   // (80 values of j per phase) then computes 80, not 96. The values of j beyond the plane are dropped
   // either way; the sums of every j are the same whatever the blocking.
   static constexpr int round_up(int n) { return (n + block_j / 2 - 1) / (block_j / 2) * (block_j / 2); }
+  // The j a GEMM computes over planes of `rows` rows of the padded width Wp whose valid values are
+  // `cols` columns from column `first` of each row: each row's valid columns (rounded up to half a
+  // block) where that is fewer values than the flat range over whole padded rows and rows do not
+  // overlap, else the flat range (from j = 0). mvae128's 16x16 phases (padded width 18) then compute
+  // 256 values of j, not 288; its 8x8 ones stay flat on AVX-512 (80 values, where rows of a whole
+  // vector would be 128).
+  static constexpr JRange j_range(int rows, int cols, int first) {
+    const int flat = round_up(rows * Wp), row = round_up(cols);
+    if (rows > 1 && rows * row < flat && first + row <= Wp) return JRange{rows, Wp, row};
+    return JRange{1, 0, flat};
+  }
+  static constexpr int j_first(JRange r, int first) { return r.rows > 1 ? first : 0; }
 
   struct Phase {
     int py = 0, px = 0, rows = 0, cols = 0;
@@ -239,6 +251,8 @@ struct ConvTPlan {
   // Forward: padded input (ci planes of Hp*Wp, then a tail that blocked reads may touch), phase
   // accumulators (co planes of fwd_n).
   static constexpr int fwd_n = round_up(G::max_rows * Wp);
+  static constexpr JRange fwd_range = j_range(G::max_rows, G::max_cols, 0);
+  static constexpr bool fwd_by_rows = fwd_range.rows > 1;
   static constexpr std::size_t fwd_padded = static_cast<std::size_t>(G::ci) * Hp * Wp + fwd_n + max_shift;
   // Phases computed before their outputs are written (see layer_forward_fast): the s phases of one
   // row phase py where the build interleaves them, else one.
@@ -247,6 +261,8 @@ struct ConvTPlan {
   // VJP: the phase's cotangent planes (co planes of stride vjp_ds, valid values at [front, front + rows*Wp))
   // and the input cotangent accumulators (ci planes of vjp_n, padded coordinates from row lo).
   static constexpr int vjp_n = round_up(G::ih * Wp);
+  static constexpr JRange vjp_range = j_range(G::ih, G::iw, lo);
+  static constexpr int vjp_first = j_first(vjp_range, lo);  // the range's j = 0 in dpad's coordinates
   static constexpr int vjp_m0 = lo * Wp;
   static constexpr int vjp_front = max_shift > vjp_m0 ? max_shift - vjp_m0 : 0;
   static constexpr int vjp_ds =
@@ -263,21 +279,22 @@ struct ConvTPlan {
 };
 
 // out[o * out_stride + j] (+)= sum_{i < NI, t < NT} w[o * WO + i * WI + t] * in[i * in_stride + j + shift[t]]
-// for o < NO and j < N (N a multiple of J / 2: the last block may be half a one). Block: OB outputs x J values of j; the inputs of
+// for o < NO and the j of S (JRange: rows of S.cols values, a multiple of J / 2: a row's last block may
+// be half a one). Block: OB outputs x J values of j; the inputs of
 // a (i, t) pair are loaded once per block and used OB times. The weight strides: WO = NI * NT, WI = NT
 // for weights stored [o][i][t] (the forward pass: the packed layout's [out_c][in_c][slot]); WO = NT,
 // WI = NO * NT for the same array read transposed (the VJP, whose outputs are the input channels).
-template <class T, int NO, int NI, int NT, int N, int J, int WO = NI * NT, int WI = NT>
+template <class T, int NO, int NI, int NT, JRange S, int J, int WO = NI * NT, int WI = NT>
 inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::ptrdiff_t in_stride,
                          const float* w, const std::array<int, NT>& shift, bool accumulate) {
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
   if constexpr (std::is_same_v<T, float>) {
-    shifted_gemm_vector<NO, NI, NT, N, J, WO, WI>(out, out_stride, in, in_stride, w, shift, accumulate);
+    shifted_gemm_vector<NO, NI, NT, S, J, WO, WI>(out, out_stride, in, in_stride, w, shift, accumulate);
     return;
   }
 #endif
   constexpr int OB = output_block(NO);
-  static_assert(J % 2 == 0 && N % (J / 2) == 0, "N must be a multiple of half the block");
+  static_assert(J % 2 == 0 && S.cols % (J / 2) == 0, "rows must be multiples of half the block");
   // One block of OB outputs x JB values of j from j0.
   const auto block = [&]<int JB>(int o0, int j0) {
     T acc[OB][JB];
@@ -295,11 +312,13 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
     for (int ob = 0; ob < OB; ++ob)
       for (int jj = 0; jj < JB; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
   };
-  constexpr int whole = N / J * J;
-  for (int o0 = 0; o0 < NO; o0 += OB) {
-    for (int j0 = 0; j0 < whole; j0 += J) block.template operator()<J>(o0, j0);
-    if constexpr (whole < N) block.template operator()<J / 2>(o0, whole);
-  }
+  constexpr int whole = S.cols / J * J;
+  for (int o0 = 0; o0 < NO; o0 += OB)
+    for (int r = 0; r < S.rows; ++r) {
+      const int row = r * S.stride;
+      for (int j0 = 0; j0 < whole; j0 += J) block.template operator()<J>(o0, row + j0);
+      if constexpr (whole < S.cols) block.template operator()<J / 2>(o0, row + whole);
+    }
 }
 
 // dst[S * b + x] = src[x * Plane + b] for b < Cols, x < Group: a row of Group phases interleaved (the
@@ -320,7 +339,7 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
   using P = ConvTPlan<L>;
   constexpr auto A = L::desc.activation;
   constexpr std::size_t plane = static_cast<std::size_t>(G::co) * P::fwd_n;
-  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_n, P::block_j>(
+  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_range, P::block_j>(
        phase_out + X * plane, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
        std::data(L::forward_weights) + (R * P::group + X) * G::co * G::ci * P::taps, P::plan[R * P::group + X].shift,
        false),
@@ -329,11 +348,17 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
   constexpr int cols = P::plan[R * P::group + P::group - 1].cols;  // the group's fewest
   for (int co = 0; co < G::co; ++co) {
     const T bias = T(L::bias[co]);
-    // Bias and activation in place over whole phase planes (contiguous, so the loop vectorises; the
-    // padding columns are computed and never read).
+    // Bias and activation in place: over whole phase planes where the GEMM computed them (contiguous,
+    // so the loop vectorises; the padding columns are computed and never read), else over each row's
+    // computed columns (the padding columns hold whatever the scratch held).
     for (std::size_t x = 0; x < P::group; ++x) {
       T* p = phase_out + x * plane + static_cast<std::size_t>(co) * P::fwd_n;
-      for (int i = 0; i < first.rows * P::Wp; ++i) p[i] = activate_fast<A>(p[i] + bias);
+      if constexpr (P::fwd_by_rows) {
+        for (int a = 0; a < first.rows; ++a)
+          for (int b = 0; b < P::fwd_range.cols; ++b) p[a * P::Wp + b] = activate_fast<A>(p[a * P::Wp + b] + bias);
+      } else {
+        for (int i = 0; i < first.rows * P::Wp; ++i) p[i] = activate_fast<A>(p[i] + bias);
+      }
     }
     for (int a = 0; a < first.rows; ++a) {
       const T* src = phase_out + static_cast<std::size_t>(co) * P::fwd_n + a * P::Wp;
@@ -563,10 +588,10 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
             for (int b = 0; b < ph.cols; ++b) dst[b] = src[G::s * b];
           }
       }
-      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::phases, P::taps,
+      decoder_detail::shifted_gemm_phases_vector<G::ci, G::co, P::taps, P::vjp_range, P::block_j, P::phases, P::taps,
                                                  G::ci * P::taps>(
-          dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds, phase_stride, std::data(L::forward_weights),
-          back);
+          dpad + P::vjp_first, P::vjp_n, planes + P::vjp_front + P::vjp_m0 + P::vjp_first, P::vjp_ds, phase_stride,
+          std::data(L::forward_weights), back);
       for (int ci = 0; ci < G::ci; ++ci)
         for (int iy = 0; iy < G::ih; ++iy) {
           const T* src = dpad + static_cast<std::size_t>(ci) * P::vjp_n + iy * P::Wp + P::lo;
@@ -600,8 +625,8 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
               }
             std::array<int, P::taps> back{};
             for (int t = 0; t < P::taps; ++t) back[t] = -ph.shift[t];
-            decoder_detail::shifted_gemm<T, G::ci, G::co, P::taps, P::vjp_n, P::block_j, P::taps, G::ci * P::taps>(
-                dpad, P::vjp_n, planes + P::vjp_front + P::vjp_m0, P::vjp_ds,
+            decoder_detail::shifted_gemm<T, G::ci, G::co, P::taps, P::vjp_range, P::block_j, P::taps, G::ci * P::taps>(
+                dpad + P::vjp_first, P::vjp_n, planes + P::vjp_front + P::vjp_m0 + P::vjp_first, P::vjp_ds,
                 std::data(L::forward_weights) + F * G::ci * G::co * P::taps, back, F > 0);
           }(),
           ...);

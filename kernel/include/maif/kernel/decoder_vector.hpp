@@ -40,6 +40,17 @@ inline constexpr bool unpinned_build = true;
 inline constexpr bool unpinned_build = false;
 #endif
 
+// The values of j a shifted GEMM computes: j = r * stride + c for r < rows, c < cols (rows = 1: the
+// flat range [0, cols)). A transposed convolution's phase planes are rows of the padded width with the
+// valid values in the first columns of each row; computing each row's valid columns, rather than the
+// flat range over whole padded rows, skips the padding columns where a row's values fill whole blocks
+// (ConvTPlan chooses). The sum of every j is the same either way.
+struct JRange {
+  int rows = 1;
+  int stride = 0;
+  int cols = 0;
+};
+
 // Whether a transposed convolution's forward computes the s phases of one output row phase before
 // writing them out interleaved (contiguous rows of y; s - 1 more phase planes of scratch), rather than
 // one phase at a time with strided stores. The same values either way.
@@ -81,16 +92,26 @@ inline float_vector load_vector(const std::int16_t* p) {
 // product, which never changes a sum that starts at +0.)
 inline float_vector broadcast(float w) { return w - float_vector{}; }
 
-// One register block of shifted_gemm_vector: OB outputs x JV vectors of j, at out/in/w already offset
-// to the block's first output and j. Weight (o, i, t) at w[o * WO + i * WI + t] (shifted_gemm).
-template <int OB, int JV, int NI, int NT, int WO, int WI>
+// Vector v of a register block of JR rows x VR vectors, relative to the block's first j: row v / VR
+// (RS apart), vector v % VR within the row.
+template <int VR, int RS>
+constexpr int block_offset(int v) {
+  return v / VR * RS + v % VR * float_lanes;
+}
+
+// One register block of shifted_gemm_vector: OB outputs x JR rows x VR vectors of j (block_offset), at
+// out/in/w already offset to the block's first output and j. Weight (o, i, t) at w[o * WO + i * WI + t]
+// (shifted_gemm).
+template <int OB, int JR, int VR, int RS, int NI, int NT, int WO, int WI>
 inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  constexpr int JV = JR * VR;
   float_vector acc[OB][JV];
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + v * float_lanes) : float_vector{};
+    for (int v = 0; v < JV; ++v)
+      acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + block_offset<VR, RS>(v)) : float_vector{};
   for (int i = 0; i < NI; ++i) {
     const float* plane = in + i * in_stride;
     const float* wi = w + i * WI;
@@ -98,7 +119,7 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
     for (int t = 0; t < NT; ++t) {
       float_vector x[JV];
 #pragma GCC unroll 16
-      for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + v * float_lanes);
+      for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + block_offset<VR, RS>(v));
 #pragma GCC unroll 16
       for (int ob = 0; ob < OB; ++ob) {
         const float_vector wv = broadcast(wi[ob * WO + t]);
@@ -110,31 +131,51 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + block_offset<VR, RS>(v), acc[ob][v]);
 }
 
-// The float shifted_gemm (decoder_layers.hpp): blocks of OB = output_block(NO) outputs; J values of j
-// per block when OB fills the accumulators, else wider blocks of j (a layer with one output channel
-// would otherwise run two FMA chains, bound by their latency), then J-wide blocks for the rest.
-template <int NO, int NI, int NT, int N, int J, int WO, int WI>
+// The register blocks covering a JRange S, for OB outputs at a time: calls block.template
+// operator()<JR, VR>(j0) for each block of JR rows x VR vectors from j0. Blocks of `target` vectors:
+// JV (the build's block_j) when OB fills the accumulators, else more (a layer with one output channel
+// would otherwise run two FMA chains, bound by their latency). A row of at least `target` vectors is
+// cut into blocks along the row (then JV-wide blocks, then single vectors, for the rest of it); shorter
+// rows are blocked several at a time, so that every block still fills the accumulators.
+template <int OB, int JV, JRange S, class Block>
+inline void for_each_gemm_block(Block&& block) {
+  static_assert(S.cols % float_lanes == 0, "rows of whole vectors");
+  constexpr int target = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
+  constexpr int VR = S.cols / float_lanes;
+  if constexpr (S.rows == 1 || VR >= target) {
+    constexpr int wide_j = target * float_lanes, j = JV * float_lanes;
+    constexpr int wide_end = S.cols / wide_j * wide_j;
+    constexpr int j_end = wide_end + (S.cols - wide_end) / j * j;  // then one vector at a time to cols
+    for (int r = 0; r < S.rows; ++r) {
+      const int row = r * S.stride;
+      for (int j0 = 0; j0 < wide_end; j0 += wide_j) block.template operator()<1, target>(row + j0);
+      for (int j0 = wide_end; j0 < j_end; j0 += j) block.template operator()<1, JV>(row + j0);
+      for (int j0 = j_end; j0 < S.cols; j0 += float_lanes) block.template operator()<1, 1>(row + j0);
+    }
+  } else {
+    constexpr int JR = target / VR, whole_rows = S.rows / JR * JR;
+    for (int r = 0; r < whole_rows; r += JR) block.template operator()<JR, VR>(r * S.stride);
+    for (int r = whole_rows; r < S.rows; ++r) block.template operator()<1, VR>(r * S.stride);
+  }
+}
+
+// The float shifted_gemm (decoder_layers.hpp) over the j of S: blocks of OB = output_block(NO) outputs
+// (for_each_gemm_block).
+template <int NO, int NI, int NT, JRange S, int J, int WO, int WI>
 inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                 const float* w, const std::array<int, NT>& shift, bool accumulate) {
   constexpr int OB = output_block(NO);
-  constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % float_lanes == 0, "blocks of whole vectors");
-  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
-  constexpr int wide_j = wide_jv * float_lanes;
-  constexpr int wide_end = N / wide_j * wide_j;
-  constexpr int j_end = wide_end + (N - wide_end) / J * J;  // then one vector at a time to N
+  static_assert(J % float_lanes == 0, "blocks of whole vectors");
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
-    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
-      shifted_gemm_block<OB, wide_jv, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
-    for (int j0 = wide_end; j0 < j_end; j0 += J)
-      shifted_gemm_block<OB, JV, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
-    for (int j0 = j_end; j0 < N; j0 += float_lanes)
-      shifted_gemm_block<OB, 1, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift, accumulate);
+    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JR, int VR>(int j0) {
+      shifted_gemm_block<OB, JR, VR, S.stride, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift,
+                                                               accumulate);
+    });
   }
 }
 
@@ -184,10 +225,11 @@ inline float tanh_of_positive_part(float x) {
 // the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
 // but each register block loads and stores its accumulators once instead of once per phase: a layer
 // with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
-template <int OB, int JV, int NI, int NT, int PH, int WO, int WI>
+template <int OB, int JR, int VR, int RS, int NI, int NT, int PH, int WO, int WI>
 inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                       std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
                                       const std::array<std::array<int, NT>, PH>& shift) {
+  constexpr int JV = JR * VR;
   float_vector acc[OB][JV];
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
@@ -201,7 +243,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
       for (int t = 0; t < NT; ++t) {
         float_vector x[JV];
 #pragma GCC unroll 16
-        for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + v * float_lanes);
+        for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + block_offset<VR, RS>(v));
 #pragma GCC unroll 16
         for (int ob = 0; ob < OB; ++ob) {
           const float_vector wv = broadcast(wi[ob * WO + t]);
@@ -213,33 +255,23 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + v * float_lanes, acc[ob][v]);
+    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + block_offset<VR, RS>(v), acc[ob][v]);
 }
 
-template <int NO, int NI, int NT, int N, int J, int PH, int WO, int WI>
+template <int NO, int NI, int NT, JRange S, int J, int PH, int WO, int WI>
 inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                        std::ptrdiff_t phase_stride, const float* w,
                                        const std::array<std::array<int, NT>, PH>& shift) {
   constexpr int OB = output_block(NO);
-  constexpr int JV = J / float_lanes;
-  static_assert(J % float_lanes == 0 && N % float_lanes == 0, "blocks of whole vectors");
-  constexpr int wide_jv = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
-  constexpr int wide_j = wide_jv * float_lanes;
-  constexpr int wide_end = N / wide_j * wide_j;
-  constexpr int j_end = wide_end + (N - wide_end) / J * J;  // then one vector at a time to N
+  static_assert(J % float_lanes == 0, "blocks of whole vectors");
   constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
-    for (int j0 = 0; j0 < wide_end; j0 += wide_j)
-      shifted_gemm_phases_block<OB, wide_jv, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
-                                                         phase_w_stride, shift);
-    for (int j0 = wide_end; j0 < j_end; j0 += J)
-      shifted_gemm_phases_block<OB, JV, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
-                                                    phase_w_stride, shift);
-    for (int j0 = j_end; j0 < N; j0 += float_lanes)
-      shifted_gemm_phases_block<OB, 1, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, phase_stride, w_o,
-                                                   phase_w_stride, shift);
+    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JR, int VR>(int j0) {
+      shifted_gemm_phases_block<OB, JR, VR, S.stride, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride,
+                                                                          phase_stride, w_o, phase_w_stride, shift);
+    });
   }
 }
 
