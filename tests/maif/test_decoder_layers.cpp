@@ -122,13 +122,14 @@ void check_fast_equals_reference_float() {
 
 #define MAIF_LAYER_TYPES                                                                                            \
   FcRelu, FcTanhRelu, FcIdentity, ConvTK4S2, ConvTK3S2Sigmoid, ConvT1x1, ConvTK5S3, ConvTK4S2NoPad, ConvTRowsCo2, \
-      ConvTRowsCo8, ConvTRowsCo1
+      ConvTRowsCo8, ConvTRowsCo1, ConvTRowPairs, ConvTRowPairsCo2
 
 // The row-range fixtures do exercise the row ranges, forward and VJP, on every build's block size.
 template <class L>
 constexpr bool by_rows = maif::kernel::decoder_detail::ConvTPlan<L>::fwd_range.rows > 1 &&
                          maif::kernel::decoder_detail::ConvTPlan<L>::vjp_range.rows > 1;
-static_assert(by_rows<ConvTRowsCo2> && by_rows<ConvTRowsCo8> && by_rows<ConvTRowsCo1>);
+static_assert(by_rows<ConvTRowsCo2> && by_rows<ConvTRowsCo8> && by_rows<ConvTRowsCo1> && by_rows<ConvTRowPairs> &&
+              by_rows<ConvTRowPairsCo2>);
 static_assert(!by_rows<ConvTK4S2>);  // 3 x 5 input: rows of 3 columns stay flat
 
 TEST_CASE_TEMPLATE("decoder layer: input-VJP matches central finite differences (double, both paths)", L,
@@ -174,15 +175,17 @@ TEST_CASE("decoder layer: the fast path's own tanh agrees with tanh to 2e-7 on [
 
 namespace {
 
-// A shifted GEMM over rows of a padded width (JRange{Rows, Wp, Cols} from column First) against the
-// same GEMM over the flat range: the same bits at every j of the rows, nothing written between them.
-template <class T, int NO, int NI, int Rows, int Wp, int Cols, int First>
+// A shifted GEMM over rows of a padded width (JRange{Rows, Wp, Cols} from column First; ColsOrQuarter
+// 0: a quarter of the build's block, the rows that the vector kernels pair) against the same GEMM over
+// the flat range: the same bits at every j of the rows, nothing written between them.
+template <class T, int NO, int NI, int Rows, int Wp, int ColsOrQuarter, int First>
 void check_row_range_matches_flat(bool accumulate) {
   namespace d = maif::kernel::decoder_detail;
   constexpr int J = d::ConvTPlan<ConvTK4S2>::block_j, unit = J / 2, NT = 4;
+  constexpr int Cols = ColsOrQuarter > 0 ? ColsOrQuarter : J / 4;
   constexpr int flat_n = (Rows * Wp + unit - 1) / unit * unit;
   constexpr d::JRange flat{1, 0, flat_n}, rows{Rows, Wp, Cols};
-  static_assert(Cols % unit == 0 && First + Cols <= Wp);
+  static_assert((Cols % unit == 0 || Cols == J / 4) && First + Cols <= Wp);
   const std::array<int, NT> shift{0, 1, Wp, Wp + 1};
   constexpr std::ptrdiff_t in_stride = flat_n + Wp + 1 + 64, out_stride = flat_n + 16;
   std::vector<T> in(static_cast<std::size_t>(NI * in_stride)), w(static_cast<std::size_t>(NO * NI * NT));
@@ -221,5 +224,7 @@ TEST_CASE_TEMPLATE("decoder layer: a shifted GEMM over row ranges gives the flat
     check_row_range_matches_flat<T, 2, 3, 16, 18, 16, 1>(accumulate);  // one vector a row: rows per block
     check_row_range_matches_flat<T, 8, 8, 6, 34, 32, 0>(accumulate);   // blocks along each row
     check_row_range_matches_flat<T, 1, 4, 5, 18, 16, 1>(accumulate);   // one output: wide blocks of rows
+    check_row_range_matches_flat<T, 8, 4, 8, 10, 0, 1>(accumulate);    // quarter-block rows, two to a vector
+    check_row_range_matches_flat<T, 2, 3, 6, 10, 0, 0>(accumulate);    // the same with fewer pairs than a block
   }
 }

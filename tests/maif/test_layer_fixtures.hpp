@@ -84,6 +84,10 @@ using ConvTK4S2NoPad = TestLayer<maif::nets::conv_t({2, 3, 2}, 5, 4, 2, 0, Activ
 using ConvTRowsCo2 = TestLayer<maif::nets::conv_t({3, 16, 16}, 2, 4, 2, 1, Activation::relu), 9>;
 using ConvTRowsCo8 = TestLayer<maif::nets::conv_t({8, 6, 32}, 8, 4, 2, 1, Activation::identity), 10>;
 using ConvTRowsCo1 = TestLayer<maif::nets::conv_t({4, 5, 16}, 1, 4, 2, 1, Activation::tanh_relu), 11>;
+// 8x8 phases (padded width 10): on AVX-512 rows of half a vector, two rows to a vector (phase by phase,
+// and with all phases in one GEMM for the two-channel VJP).
+using ConvTRowPairs = TestLayer<maif::nets::conv_t({4, 8, 8}, 8, 4, 2, 1, Activation::relu), 12>;
+using ConvTRowPairsCo2 = TestLayer<maif::nets::conv_t({3, 8, 8}, 2, 4, 2, 1, Activation::identity), 13>;
 }  // namespace fixtures
 
 }  // namespace maif::test

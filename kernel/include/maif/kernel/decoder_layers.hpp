@@ -206,12 +206,14 @@ struct ConvTPlan {
   static constexpr int round_up(int n) { return (n + block_j / 2 - 1) / (block_j / 2) * (block_j / 2); }
   // The j a GEMM computes over planes of `rows` rows of the padded width Wp whose valid values are
   // `cols` columns from column `first` of each row: each row's valid columns (rounded up to half a
-  // block) where that is fewer values than the flat range over whole padded rows and rows do not
-  // overlap, else the flat range (from j = 0). mvae128's 16x16 phases (padded width 18) then compute
-  // 256 values of j, not 288; its 8x8 ones stay flat on AVX-512 (80 values, where rows of a whole
-  // vector would be 128).
+  // block, or a quarter block, half a vector register, for an even count of rows that narrow, which
+  // the vector kernels pair into whole vectors) where that is fewer values than the flat range over
+  // whole padded rows and rows do not overlap, else the flat range (from j = 0). mvae128's 16x16
+  // phases (padded width 18) then compute 256 values of j, not 288, and its 8x8 ones (width 10) 64
+  // (on AVX-512 in pairs of rows), not 80.
   static constexpr JRange j_range(int rows, int cols, int first) {
-    const int flat = round_up(rows * Wp), row = round_up(cols);
+    const bool pairs = rows % 2 == 0 && cols <= block_j / 4;
+    const int flat = round_up(rows * Wp), row = pairs ? block_j / 4 : round_up(cols);
     if (rows > 1 && rows * row < flat && first + row <= Wp) return JRange{rows, Wp, row};
     return JRange{1, 0, flat};
   }
@@ -294,7 +296,8 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
   }
 #endif
   constexpr int OB = output_block(NO);
-  static_assert(J % 2 == 0 && S.cols % (J / 2) == 0, "rows must be multiples of half the block");
+  static_assert(J % 4 == 0 && (S.cols % (J / 2) == 0 || (S.rows > 1 && S.cols == J / 4)),
+                "rows of multiples of half the block, or of a quarter block");
   // One block of OB outputs x JB values of j from j0.
   const auto block = [&]<int JB>(int o0, int j0) {
     T acc[OB][JB];
@@ -312,12 +315,12 @@ inline void shifted_gemm(T* out, std::ptrdiff_t out_stride, const T* in, std::pt
     for (int ob = 0; ob < OB; ++ob)
       for (int jj = 0; jj < JB; ++jj) out[(o0 + ob) * out_stride + j0 + jj] = acc[ob][jj];
   };
-  constexpr int whole = S.cols / J * J;
+  constexpr int whole = S.cols / J * J, rest = S.cols - whole;  // a half or a quarter block
   for (int o0 = 0; o0 < NO; o0 += OB)
     for (int r = 0; r < S.rows; ++r) {
       const int row = r * S.stride;
       for (int j0 = 0; j0 < whole; j0 += J) block.template operator()<J>(o0, row + j0);
-      if constexpr (whole < S.cols) block.template operator()<J / 2>(o0, row + whole);
+      if constexpr (rest > 0) block.template operator()<rest>(o0, row + whole);
     }
 }
 

@@ -14,6 +14,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 
 namespace maif::kernel::decoder_detail {
 
@@ -92,26 +93,52 @@ inline float_vector load_vector(const std::int16_t* p) {
 // product, which never changes a sum that starts at +0.)
 inline float_vector broadcast(float w) { return w - float_vector{}; }
 
-// Vector v of a register block of JR rows x VR vectors, relative to the block's first j: row v / VR
-// (RS apart), vector v % VR within the row.
-template <int VR, int RS>
-constexpr int block_offset(int v) {
-  return v / VR * RS + v % VR * float_lanes;
+// Half a vector register, for rows of half a vector's floats: two rows (RS apart) fill one vector.
+inline constexpr int half_lanes = float_lanes / 2;
+typedef float half_vector
+    __attribute__((vector_size(half_lanes * sizeof(float)), aligned(alignof(float)), __may_alias__));
+template <int... I>
+inline float_vector join_halves(const float* low, const float* high, std::integer_sequence<int, I...>) {
+  return __builtin_shufflevector(*reinterpret_cast<const half_vector*>(low), *reinterpret_cast<const half_vector*>(high),
+                                 I...);
+}
+template <int... I>
+inline void split_halves(float* low, float* high, float_vector v, std::integer_sequence<int, I...>) {
+  *reinterpret_cast<half_vector*>(low) = __builtin_shufflevector(v, v, I...);
+  *reinterpret_cast<half_vector*>(high) = __builtin_shufflevector(v, v, (I + half_lanes)...);
 }
 
-// One register block of shifted_gemm_vector: OB outputs x JR rows x VR vectors of j (block_offset), at
+// Vector v of a register block whose rows (RS apart) hold VR vectors each: row v / VR, vector v % VR
+// within it; VR = 0: rows of half a vector, vector v the rows 2v and 2v + 1 (its low and high halves).
+template <int VR, int RS>
+inline float_vector load_block_vector(const float* p, int v) {
+  if constexpr (VR == 0) {
+    return join_halves(p + 2 * v * RS, p + (2 * v + 1) * RS, std::make_integer_sequence<int, float_lanes>{});
+  } else {
+    return load_vector(p + v / VR * RS + v % VR * float_lanes);
+  }
+}
+template <int VR, int RS>
+inline void store_block_vector(float* p, int v, float_vector x) {
+  if constexpr (VR == 0) {
+    split_halves(p + 2 * v * RS, p + (2 * v + 1) * RS, x, std::make_integer_sequence<int, half_lanes>{});
+  } else {
+    store_vector(p + v / VR * RS + v % VR * float_lanes, x);
+  }
+}
+
+// One register block of shifted_gemm_vector: OB outputs x JV vectors of j (load_block_vector), at
 // out/in/w already offset to the block's first output and j. Weight (o, i, t) at w[o * WO + i * WI + t]
 // (shifted_gemm).
-template <int OB, int JR, int VR, int RS, int NI, int NT, int WO, int WI>
+template <int OB, int JV, int VR, int RS, int NI, int NT, int WO, int WI>
 inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
-  constexpr int JV = JR * VR;
   float_vector acc[OB][JV];
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
     for (int v = 0; v < JV; ++v)
-      acc[ob][v] = accumulate ? load_vector(out + ob * out_stride + block_offset<VR, RS>(v)) : float_vector{};
+      acc[ob][v] = accumulate ? load_block_vector<VR, RS>(out + ob * out_stride, v) : float_vector{};
   for (int i = 0; i < NI; ++i) {
     const float* plane = in + i * in_stride;
     const float* wi = w + i * WI;
@@ -119,7 +146,7 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
     for (int t = 0; t < NT; ++t) {
       float_vector x[JV];
 #pragma GCC unroll 16
-      for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[t] + block_offset<VR, RS>(v));
+      for (int v = 0; v < JV; ++v) x[v] = load_block_vector<VR, RS>(plane + shift[t], v);
 #pragma GCC unroll 16
       for (int ob = 0; ob < OB; ++ob) {
         const float_vector wv = broadcast(wi[ob * WO + t]);
@@ -131,34 +158,41 @@ inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const floa
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + block_offset<VR, RS>(v), acc[ob][v]);
+    for (int v = 0; v < JV; ++v) store_block_vector<VR, RS>(out + ob * out_stride, v, acc[ob][v]);
 }
 
 // The register blocks covering a JRange S, for OB outputs at a time: calls block.template
-// operator()<JR, VR>(j0) for each block of JR rows x VR vectors from j0. Blocks of `target` vectors:
-// JV (the build's block_j) when OB fills the accumulators, else more (a layer with one output channel
-// would otherwise run two FMA chains, bound by their latency). A row of at least `target` vectors is
-// cut into blocks along the row (then JV-wide blocks, then single vectors, for the rest of it); shorter
-// rows are blocked several at a time, so that every block still fills the accumulators.
+// operator()<JV, VR>(j0) for each block of JV vectors from j0, its rows holding VR vectors each
+// (load_block_vector). Blocks of `target` vectors: JV (the build's block_j) when OB fills the
+// accumulators, else more (a layer with one output channel would otherwise run two FMA chains, bound
+// by their latency). A row of at least `target` vectors is cut into blocks along the row (then
+// JV-wide blocks, then single vectors, for the rest of it); shorter rows are blocked several at a
+// time, so that every block still fills the accumulators; rows of half a vector (an even count of
+// them) two to a vector.
 template <int OB, int JV, JRange S, class Block>
 inline void for_each_gemm_block(Block&& block) {
-  static_assert(S.cols % float_lanes == 0, "rows of whole vectors");
   constexpr int target = OB * JV >= max_accumulators ? JV : max_accumulators / OB;
-  constexpr int VR = S.cols / float_lanes;
-  if constexpr (S.rows == 1 || VR >= target) {
+  if constexpr (S.rows > 1 && S.cols == half_lanes) {
+    static_assert(S.rows % 2 == 0, "rows of half a vector come in pairs");
+    constexpr int pairs = S.rows / 2, whole = pairs / target * target;
+    for (int p = 0; p < whole; p += target) block.template operator()<target, 0>(2 * p * S.stride);
+    for (int p = whole; p < pairs; ++p) block.template operator()<1, 0>(2 * p * S.stride);
+  } else if constexpr (S.rows == 1 || S.cols / float_lanes >= target) {
+    static_assert(S.cols % float_lanes == 0, "rows of whole vectors");
     constexpr int wide_j = target * float_lanes, j = JV * float_lanes;
     constexpr int wide_end = S.cols / wide_j * wide_j;
     constexpr int j_end = wide_end + (S.cols - wide_end) / j * j;  // then one vector at a time to cols
     for (int r = 0; r < S.rows; ++r) {
       const int row = r * S.stride;
-      for (int j0 = 0; j0 < wide_end; j0 += wide_j) block.template operator()<1, target>(row + j0);
-      for (int j0 = wide_end; j0 < j_end; j0 += j) block.template operator()<1, JV>(row + j0);
+      for (int j0 = 0; j0 < wide_end; j0 += wide_j) block.template operator()<target, target>(row + j0);
+      for (int j0 = wide_end; j0 < j_end; j0 += j) block.template operator()<JV, JV>(row + j0);
       for (int j0 = j_end; j0 < S.cols; j0 += float_lanes) block.template operator()<1, 1>(row + j0);
     }
   } else {
-    constexpr int JR = target / VR, whole_rows = S.rows / JR * JR;
-    for (int r = 0; r < whole_rows; r += JR) block.template operator()<JR, VR>(r * S.stride);
-    for (int r = whole_rows; r < S.rows; ++r) block.template operator()<1, VR>(r * S.stride);
+    static_assert(S.cols % float_lanes == 0, "rows of whole vectors");
+    constexpr int VR = S.cols / float_lanes, JR = target / VR, whole_rows = S.rows / JR * JR;
+    for (int r = 0; r < whole_rows; r += JR) block.template operator()<JR * VR, VR>(r * S.stride);
+    for (int r = whole_rows; r < S.rows; ++r) block.template operator()<VR, VR>(r * S.stride);
   }
 }
 
@@ -172,8 +206,8 @@ inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const flo
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
-    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JR, int VR>(int j0) {
-      shifted_gemm_block<OB, JR, VR, S.stride, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift,
+    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JV, int VR>(int j0) {
+      shifted_gemm_block<OB, JV, VR, S.stride, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift,
                                                                accumulate);
     });
   }
@@ -225,11 +259,10 @@ inline float tanh_of_positive_part(float x) {
 // the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
 // but each register block loads and stores its accumulators once instead of once per phase: a layer
 // with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
-template <int OB, int JR, int VR, int RS, int NI, int NT, int PH, int WO, int WI>
+template <int OB, int JV, int VR, int RS, int NI, int NT, int PH, int WO, int WI>
 inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
                                       std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
                                       const std::array<std::array<int, NT>, PH>& shift) {
-  constexpr int JV = JR * VR;
   float_vector acc[OB][JV];
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
@@ -243,7 +276,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
       for (int t = 0; t < NT; ++t) {
         float_vector x[JV];
 #pragma GCC unroll 16
-        for (int v = 0; v < JV; ++v) x[v] = load_vector(plane + shift[f][t] + block_offset<VR, RS>(v));
+        for (int v = 0; v < JV; ++v) x[v] = load_block_vector<VR, RS>(plane + shift[f][t], v);
 #pragma GCC unroll 16
         for (int ob = 0; ob < OB; ++ob) {
           const float_vector wv = broadcast(wi[ob * WO + t]);
@@ -255,7 +288,7 @@ inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, con
 #pragma GCC unroll 16
   for (int ob = 0; ob < OB; ++ob)
 #pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_vector(out + ob * out_stride + block_offset<VR, RS>(v), acc[ob][v]);
+    for (int v = 0; v < JV; ++v) store_block_vector<VR, RS>(out + ob * out_stride, v, acc[ob][v]);
 }
 
 template <int NO, int NI, int NT, JRange S, int J, int PH, int WO, int WI>
@@ -268,8 +301,8 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
-    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JR, int VR>(int j0) {
-      shifted_gemm_phases_block<OB, JR, VR, S.stride, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride,
+    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JV, int VR>(int j0) {
+      shifted_gemm_phases_block<OB, JV, VR, S.stride, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride,
                                                                           phase_stride, w_o, phase_w_stride, shift);
     });
   }
