@@ -5,7 +5,7 @@
 # no generated model. Built with the real-time flags
 # (maif_kernel_fast: -O3 -march=MAIF_KERNEL_MARCH), so that the vector path maif-bench times is the one
 # tested here; maif_model_tests below runs the same kernel built with the default flags.
-maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_decoder_workspace.cpp test_model_contract.cpp
+maif_add_doctest(NAME maif_layer_tests SOURCES test_decoder_layers.cpp test_shifted_gemm_rows.cpp test_decoder_workspace.cpp test_model_contract.cpp
   test_int16_rows.cpp
   LIBS maif_kernel_fast maif_nets_architecture
   LABELS sanitize FILE_BY_FILE)

@@ -80,14 +80,15 @@ using ConvTK4S2NoPad = TestLayer<maif::nets::conv_t({2, 3, 2}, 5, 4, 2, 0, Activ
 // path computes each row's valid columns (ConvTPlan::j_range): one vector per row with two output
 // channels (several rows per register block; the VJP with all phases in one GEMM), two per row with
 // eight (blocks along the row; the VJP phase by phase, accumulating), one output channel (wide blocks
-// of rows, five rows leaving a remainder).
-using ConvTRowsCo2 = TestLayer<maif::nets::conv_t({3, 16, 16}, 2, 4, 2, 1, Activation::relu), 9>;
-using ConvTRowsCo8 = TestLayer<maif::nets::conv_t({8, 6, 32}, 8, 4, 2, 1, Activation::identity), 10>;
-using ConvTRowsCo1 = TestLayer<maif::nets::conv_t({4, 5, 16}, 1, 4, 2, 1, Activation::tanh_relu), 11>;
+// of rows, five rows leaving a remainder). Few input channels: the finite-difference test runs two
+// forward passes per input value (under ASan too).
+using ConvTRowsCo2 = TestLayer<maif::nets::conv_t({1, 16, 16}, 2, 4, 2, 1, Activation::relu), 9>;
+using ConvTRowsCo8 = TestLayer<maif::nets::conv_t({2, 3, 32}, 8, 4, 2, 1, Activation::identity), 10>;
+using ConvTRowsCo1 = TestLayer<maif::nets::conv_t({2, 5, 16}, 1, 4, 2, 1, Activation::tanh_relu), 11>;
 // 8x8 phases (padded width 10): on AVX-512 rows of half a vector, two rows to a vector (phase by phase,
 // and with all phases in one GEMM for the two-channel VJP).
-using ConvTRowPairs = TestLayer<maif::nets::conv_t({4, 8, 8}, 8, 4, 2, 1, Activation::relu), 12>;
-using ConvTRowPairsCo2 = TestLayer<maif::nets::conv_t({3, 8, 8}, 2, 4, 2, 1, Activation::identity), 13>;
+using ConvTRowPairs = TestLayer<maif::nets::conv_t({2, 8, 8}, 8, 4, 2, 1, Activation::relu), 12>;
+using ConvTRowPairsCo2 = TestLayer<maif::nets::conv_t({1, 8, 8}, 2, 4, 2, 1, Activation::identity), 13>;
 }  // namespace fixtures
 
 }  // namespace maif::test
