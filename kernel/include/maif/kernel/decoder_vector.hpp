@@ -127,40 +127,6 @@ inline void store_block_vector(float* p, int v, float_vector x) {
   }
 }
 
-// One register block of shifted_gemm_vector: OB outputs x JV vectors of j (load_block_vector), at
-// out/in/w already offset to the block's first output and j. Weight (o, i, t) at w[o * WO + i * WI + t]
-// (shifted_gemm).
-template <int OB, int JV, int VR, int RS, int NI, int NT, int WO, int WI>
-inline void shifted_gemm_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                               const float* w, const std::array<int, NT>& shift, bool accumulate) {
-  float_vector acc[OB][JV];
-#pragma GCC unroll 16
-  for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v)
-      acc[ob][v] = accumulate ? load_block_vector<VR, RS>(out + ob * out_stride, v) : float_vector{};
-  for (int i = 0; i < NI; ++i) {
-    const float* plane = in + i * in_stride;
-    const float* wi = w + i * WI;
-#pragma GCC unroll 16
-    for (int t = 0; t < NT; ++t) {
-      float_vector x[JV];
-#pragma GCC unroll 16
-      for (int v = 0; v < JV; ++v) x[v] = load_block_vector<VR, RS>(plane + shift[t], v);
-#pragma GCC unroll 16
-      for (int ob = 0; ob < OB; ++ob) {
-        const float_vector wv = broadcast(wi[ob * WO + t]);
-#pragma GCC unroll 16
-        for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
-      }
-    }
-  }
-#pragma GCC unroll 16
-  for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_block_vector<VR, RS>(out + ob * out_stride, v, acc[ob][v]);
-}
-
 // The register blocks covering a JRange S, for OB outputs at a time: calls block.template
 // operator()<JV, VR>(j0) for each block of JV vectors from j0, its rows holding VR vectors each
 // (load_block_vector). Blocks of `target` vectors: JV (the build's block_j) when OB fills the
@@ -196,21 +162,74 @@ inline void for_each_gemm_block(Block&& block) {
   }
 }
 
-// The float shifted_gemm (decoder_layers.hpp) over the j of S: blocks of OB = output_block(NO) outputs
+// One register block of the shifted GEMM over PH phases: OB outputs x JV vectors of j
+// (load_block_vector), at out/in/w already offset to the block's first output and j:
+// out[o][j] (+)= sum over phases F, inputs i, taps t of
+// w[F * phase_w_stride + o * WO + i * WI + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]].
+// PH = 1 is decoder_layers.hpp's shifted_gemm (the forward, and the VJP phase by phase, accumulating);
+// PH > 1 runs all phases of a transposed convolution's VJP (the unpinned builds' layer_vjp_fast), the
+// same additions in the same order as PH accumulating single-phase calls, but each register block loads
+// and stores its accumulators once instead of once per phase: a layer with few input channels per phase
+// (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
+template <int OB, int JV, int VR, int RS, int NI, int NT, int PH, int WO, int WI>
+inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                      std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
+                                      const std::array<std::array<int, NT>, PH>& shift, bool accumulate) {
+  float_vector acc[OB][JV];
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v)
+      acc[ob][v] = accumulate ? load_block_vector<VR, RS>(out + ob * out_stride, v) : float_vector{};
+  for (int f = 0; f < PH; ++f)
+    for (int i = 0; i < NI; ++i) {
+      const float* plane = in + f * phase_stride + i * in_stride;
+      const float* wi = w + f * phase_w_stride + i * WI;
+#pragma GCC unroll 16
+      for (int t = 0; t < NT; ++t) {
+        float_vector x[JV];
+#pragma GCC unroll 16
+        for (int v = 0; v < JV; ++v) x[v] = load_block_vector<VR, RS>(plane + shift[f][t], v);
+#pragma GCC unroll 16
+        for (int ob = 0; ob < OB; ++ob) {
+          const float_vector wv = broadcast(wi[ob * WO + t]);
+#pragma GCC unroll 16
+          for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
+        }
+      }
+    }
+#pragma GCC unroll 16
+  for (int ob = 0; ob < OB; ++ob)
+#pragma GCC unroll 16
+    for (int v = 0; v < JV; ++v) store_block_vector<VR, RS>(out + ob * out_stride, v, acc[ob][v]);
+}
+
+// The shifted GEMM over PH phases and the j of S: blocks of OB = output_block(NO) outputs
 // (for_each_gemm_block).
-template <int NO, int NI, int NT, JRange S, int J, int WO, int WI>
-inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
+template <int NO, int NI, int NT, JRange S, int J, int PH, int WO, int WI>
+inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                       std::ptrdiff_t phase_stride, const float* w,
+                                       const std::array<std::array<int, NT>, PH>& shift, bool accumulate = false) {
   constexpr int OB = output_block(NO);
   static_assert(J % float_lanes == 0, "blocks of whole vectors");
+  constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
   for (int o0 = 0; o0 < NO; o0 += OB) {
     float* out_o = out + o0 * out_stride;
     const float* w_o = w + o0 * WO;
     for_each_gemm_block<OB, J / float_lanes, S>([&]<int JV, int VR>(int j0) {
-      shifted_gemm_block<OB, JV, VR, S.stride, NI, NT, WO, WI>(out_o + j0, out_stride, in + j0, in_stride, w_o, shift,
-                                                               accumulate);
+      shifted_gemm_phases_block<OB, JV, VR, S.stride, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride,
+                                                                          phase_stride, w_o, phase_w_stride, shift,
+                                                                          accumulate);
     });
   }
+}
+
+// The float shifted_gemm (decoder_layers.hpp): the one-phase case of the above.
+template <int NO, int NI, int NT, JRange S, int J, int WO, int WI>
+inline void shifted_gemm_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
+                                const float* w, const std::array<int, NT>& shift, bool accumulate) {
+  const std::array<std::array<int, NT>, 1> one_phase{shift};
+  shifted_gemm_phases_vector<NO, NI, NT, S, J, 1, WO, WI>(out, out_stride, in, in_stride, 0, w, one_phase, accumulate);
 }
 
 // The kernels below round differently from the generic loops (another order of the sums, a tanh of
@@ -251,61 +270,6 @@ inline float tanh_of_positive_part(float x) {
   const float two_to_k = std::bit_cast<float>((k + 127) << 23);  // 0 <= k <= 26
   const float big = 1.0f - 2.0f / (e * two_to_k + 1.0f);
   return x < 0.55f ? small : big;
-}
-
-// All PH phases of a transposed convolution's VJP in one shifted GEMM (the unpinned builds'
-// layer_vjp_fast): out[o][j] = sum over phases F, inputs i, taps t of
-// w[F * phase_w_stride + o * WO + i * WI + t] * in[F * phase_stride + i * in_stride + j + shift[F][t]],
-// the same additions in the same order as PH accumulating shifted_gemm_vector calls (phase by phase),
-// but each register block loads and stores its accumulators once instead of once per phase: a layer
-// with few input channels per phase (mvae128's last, 1 x 4 taps) was bound by those loads and stores.
-template <int OB, int JV, int VR, int RS, int NI, int NT, int PH, int WO, int WI>
-inline void shifted_gemm_phases_block(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                                      std::ptrdiff_t phase_stride, const float* w, std::ptrdiff_t phase_w_stride,
-                                      const std::array<std::array<int, NT>, PH>& shift) {
-  float_vector acc[OB][JV];
-#pragma GCC unroll 16
-  for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) acc[ob][v] = float_vector{};
-  for (int f = 0; f < PH; ++f)
-    for (int i = 0; i < NI; ++i) {
-      const float* plane = in + f * phase_stride + i * in_stride;
-      const float* wi = w + f * phase_w_stride + i * WI;
-#pragma GCC unroll 16
-      for (int t = 0; t < NT; ++t) {
-        float_vector x[JV];
-#pragma GCC unroll 16
-        for (int v = 0; v < JV; ++v) x[v] = load_block_vector<VR, RS>(plane + shift[f][t], v);
-#pragma GCC unroll 16
-        for (int ob = 0; ob < OB; ++ob) {
-          const float_vector wv = broadcast(wi[ob * WO + t]);
-#pragma GCC unroll 16
-          for (int v = 0; v < JV; ++v) acc[ob][v] += wv * x[v];
-        }
-      }
-    }
-#pragma GCC unroll 16
-  for (int ob = 0; ob < OB; ++ob)
-#pragma GCC unroll 16
-    for (int v = 0; v < JV; ++v) store_block_vector<VR, RS>(out + ob * out_stride, v, acc[ob][v]);
-}
-
-template <int NO, int NI, int NT, JRange S, int J, int PH, int WO, int WI>
-inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, const float* in, std::ptrdiff_t in_stride,
-                                       std::ptrdiff_t phase_stride, const float* w,
-                                       const std::array<std::array<int, NT>, PH>& shift) {
-  constexpr int OB = output_block(NO);
-  static_assert(J % float_lanes == 0, "blocks of whole vectors");
-  constexpr std::ptrdiff_t phase_w_stride = static_cast<std::ptrdiff_t>(NO) * NI * NT;
-  for (int o0 = 0; o0 < NO; o0 += OB) {
-    float* out_o = out + o0 * out_stride;
-    const float* w_o = w + o0 * WO;
-    for_each_gemm_block<OB, J / float_lanes, S>([&]<int JV, int VR>(int j0) {
-      shifted_gemm_phases_block<OB, JV, VR, S.stride, NI, NT, PH, WO, WI>(out_o + j0, out_stride, in + j0, in_stride,
-                                                                          phase_stride, w_o, phase_w_stride, shift);
-    });
-  }
 }
 
 // The fully connected kernels keep the generic loops' order of every sum (decoder_layers.hpp): the
