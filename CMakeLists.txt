@@ -12,6 +12,22 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# Release: -O2 for the code no figure times (the suites, the command, the codegen, the golden tools),
+# -O3 (MAIF_TIMED_OPT, added by nets/, plant_ode/ and bench/; maif_kernel_fast adds its own) where a
+# benchmark or the 1 kHz loop runs: the trainer, the plant and camera, the benchmarks, the real-time
+# kernel. -O2 leaves every result's bits as they are (no -ffast-math, so nothing is reassociated; this
+# target has no FMA to contract into): the sequence traces of MAIF, PAIF and BPC, a babbled dataset and
+# a trained model compare byte for byte with an all -O3 build, and every golden test passes. It takes the
+# Release build's compile CPU from ~820 s to ~630 s. Only CMake's own default is replaced: a build that
+# sets CMAKE_CXX_FLAGS_RELEASE (the sanitizer tree's -O1) or cross-compiles (the Cortex-M images, whose
+# cycle counts README gives) keeps what it has.
+if(NOT CMAKE_CROSSCOMPILING AND CMAKE_CXX_FLAGS_RELEASE STREQUAL "-O3 -DNDEBUG")
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+  set(MAIF_TIMED_OPT $<$<CONFIG:Release>:-O3>)
+else()
+  set(MAIF_TIMED_OPT "")
+endif()
+
 option(MAIF_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(MAIF_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MAIF_BUILD_TESTS "Build the doctest suite" ON)

@@ -1,4 +1,5 @@
 # benchmarks: each writes JSON and prints a table; never fails on timing.
+add_compile_options(${MAIF_TIMED_OPT})  # -O3 in Release: what they time is built as it ships
 
 # kernel_bench --json OUT: step latency of the PAIF and BPC kernels (float, double), one core.
 add_executable(kernel_bench kernel_bench.cpp)

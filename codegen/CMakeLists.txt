@@ -1,12 +1,27 @@
 # maif-codegen: safetensors weights -> one C++ header with the decoders' weights baked in (see
 # maif_codegen.cpp). maif-random-model: a seeded randomly initialised model file, the fixture that the
 # tests and benchmarks compile until trained weights exist.
-add_executable(maif-codegen maif_codegen.cpp quantize.cpp int16_rows.cpp)
-target_link_libraries(maif-codegen PRIVATE maif_warnings maif_nets CLI11::CLI11)
-set_target_properties(maif-codegen PROPERTIES EXPORT_NAME codegen)
+# MAIF_HOST_TOOLS_DIR: another build tree's codegen/ folder whose two tools this tree runs instead of
+# compiling its own. The CI's ASan+UBSan tree takes the Release tree's: compiled there with ASan and
+# libFuzzer's coverage they cost 53 s of CPU (a third of that tree's compile beyond its suites), and what
+# of them reads outside input (the safetensors reader in maif_nets) is fuzzed and sanitized there anyway.
+set(MAIF_HOST_TOOLS_DIR "" CACHE PATH "A build tree's codegen/ folder with maif-codegen and maif-random-model to run instead of building them")
+if(MAIF_HOST_TOOLS_DIR)
+  foreach(tool maif-codegen maif-random-model)
+    if(NOT EXISTS ${MAIF_HOST_TOOLS_DIR}/${tool})
+      message(FATAL_ERROR "MAIF_HOST_TOOLS_DIR: no ${MAIF_HOST_TOOLS_DIR}/${tool} (build that tree first)")
+    endif()
+    add_executable(${tool} IMPORTED)
+    set_target_properties(${tool} PROPERTIES IMPORTED_LOCATION ${MAIF_HOST_TOOLS_DIR}/${tool})
+  endforeach()
+else()
+  add_executable(maif-codegen maif_codegen.cpp quantize.cpp int16_rows.cpp)
+  target_link_libraries(maif-codegen PRIVATE maif_warnings maif_nets CLI11::CLI11)
+  set_target_properties(maif-codegen PROPERTIES EXPORT_NAME codegen)
 
-add_executable(maif-random-model random_model.cpp)
-target_link_libraries(maif-random-model PRIVATE maif_warnings maif_nets CLI11::CLI11)
+  add_executable(maif-random-model random_model.cpp)
+  target_link_libraries(maif-random-model PRIVATE maif_warnings maif_nets CLI11::CLI11)
+endif()
 
 # maif_random_model(TARGET target NAME ident ARCHITECTURE arch SEED seed): a generated model from
 # maif-random-model's fixture weights, written in the build tree.

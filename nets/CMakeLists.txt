@@ -1,5 +1,6 @@
 # maif_atomic_file: every file the tools write goes through it (include/maif/atomic_file.hpp). Its own
 # small library (POSIX only, no Eigen) so that the benchmarks and the app use it without the trainer.
+add_compile_options(${MAIF_TIMED_OPT})  # -O3 in Release: the trainer is timed (train_bench, maif report's training)
 add_library(maif_atomic_file STATIC src/atomic_file.cpp)
 target_include_directories(maif_atomic_file PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(maif_atomic_file PUBLIC cxx_std_20)

@@ -1,4 +1,5 @@
 # The ODE plant of the Panda, its URDF loader and the KDL rigid-body model.
+add_compile_options(${MAIF_TIMED_OPT})  # -O3 in Release (also camera/): it runs in every loop step, camera_bench times it
 
 # data/panda.urdf compiled in, so that an installed or copied `maif` needs no source tree; reconfigures
 # when the file changes.

@@ -12,7 +12,7 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/kernel/include/ DESTINATION ${CMAKE_INST
 install(FILES ${PROJECT_SOURCE_DIR}/kernel/c_abi/maif_c_model.cpp ${PROJECT_SOURCE_DIR}/kernel/c_abi/c_abi_common.hpp
         DESTINATION ${CMAKE_INSTALL_DATADIR}/maif/c_abi)
 set(maif_export_targets maif_kernel maif_c)
-if(TARGET maif-codegen)
+if(TARGET maif-codegen AND NOT MAIF_HOST_TOOLS_DIR)  # an imported tool is not this tree's to install
   list(APPEND maif_export_targets maif-codegen)
 endif()
 install(TARGETS ${maif_export_targets} EXPORT maifTargets
