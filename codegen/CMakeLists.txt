@@ -11,7 +11,7 @@ if(MAIF_HOST_TOOLS_DIR)
     if(NOT EXISTS ${MAIF_HOST_TOOLS_DIR}/${tool})
       message(FATAL_ERROR "MAIF_HOST_TOOLS_DIR: no ${MAIF_HOST_TOOLS_DIR}/${tool} (build that tree first)")
     endif()
-    add_executable(${tool} IMPORTED)
+    add_executable(${tool} IMPORTED GLOBAL)  # GLOBAL: tests/ and the models name them too
     set_target_properties(${tool} PROPERTIES IMPORTED_LOCATION ${MAIF_HOST_TOOLS_DIR}/${tool})
   endforeach()
 else()
