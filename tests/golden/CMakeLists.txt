@@ -56,6 +56,50 @@ if(TARGET maif_c_mvae128)
   target_compile_definitions(golden_native_fast_path_tests PRIVATE MAIF_GOLDEN_HAS_MVAE128)
 endif()
 
+# Where one executable links a pinned C interface (maif_c_<model>) beside real-time objects, the weak
+# kernel functions both emit must be the same code (check_shared_weak.cmake: the linker keeps one copy for
+# both, and the golden replay must run the pinned one). Checked for this suite's executable and for the
+# `maif` command (the C interface of `maif golden` beside the app's real-time MAIF, maif_runtime).
+set(pinned_c maif_c maif_c_fixture32)
+set(native_c maif_c_fixture32_native)
+if(TARGET maif_c_mvae128)
+  list(APPEND pinned_c maif_c_mvae128)
+  list(APPEND native_c maif_c_mvae128_native)
+endif()
+set(pinned_files "")
+foreach(lib IN LISTS pinned_c)
+  list(APPEND pinned_files $<TARGET_FILE:${lib}>)
+endforeach()
+set(native_files "")
+foreach(lib IN LISTS native_c)
+  list(APPEND native_files $<TARGET_FILE:${lib}>)
+endforeach()
+add_test(NAME golden_native_shared_weak
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DPINNED=${pinned_files}"
+          "-DOTHERS=${native_files}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shared_weak.cmake)
+if(TARGET maif_runtime)
+  add_test(NAME maif_command_shared_weak
+    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DPINNED=${pinned_files}"
+            "-DOTHERS=$<TARGET_OBJECTS:maif_runtime>;$<TARGET_FILE:maif_app>;$<TARGET_FILE:maif_loop>"
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shared_weak.cmake)
+endif()
+# The check's own test: one inline function built at -O0 and at -O2 must be reported.
+add_library(maif_weak_probe_a OBJECT weak_probe.cpp)
+target_compile_definitions(maif_weak_probe_a PRIVATE MAIF_WEAK_PROBE_ENTRY=maif_weak_probe_a)
+target_compile_options(maif_weak_probe_a PRIVATE -O0)
+target_link_libraries(maif_weak_probe_a PRIVATE maif_warnings)
+add_library(maif_weak_probe_b OBJECT weak_probe.cpp)
+target_compile_definitions(maif_weak_probe_b PRIVATE MAIF_WEAK_PROBE_ENTRY=maif_weak_probe_b)
+target_compile_options(maif_weak_probe_b PRIVATE -O2)
+target_link_libraries(maif_weak_probe_b PRIVATE maif_warnings)
+# Object libraries are built only for their users: a custom target that depends on both.
+add_custom_target(maif_weak_probes ALL DEPENDS maif_weak_probe_a maif_weak_probe_b)
+add_test(NAME golden_shared_weak_check_detects
+  COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DPINNED=$<TARGET_OBJECTS:maif_weak_probe_a>"
+          "-DOTHERS=$<TARGET_OBJECTS:maif_weak_probe_b>" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_shared_weak.cmake)
+set_tests_properties(golden_shared_weak_check_detects PROPERTIES
+  PASS_REGULAR_EXPRESSION "compiled differently.*weak_probe")
+
 # `maif golden` is the same command inside the main tool.
 if(TARGET maif)
   add_test(NAME maif_golden_subcommand COMMAND maif golden check ${golden}/paif.golden ${golden}/bpc.golden

@@ -37,6 +37,12 @@ add_test(NAME m7_kernel_symbols
   COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DOBJDUMP=${CMAKE_OBJDUMP} "-DLIBS=$<TARGET_FILE:maif_c>;$<TARGET_FILE:maif_c_fixture32>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_symbols.cmake)
 
+# No fused multiply-add in any function of ours in the golden image (check_pinned_image.cmake): the
+# replay runs the pinned arithmetic whichever object's copy of a kernel template the linker kept.
+add_test(NAME m7_golden_pinned_image
+  COMMAND ${CMAKE_COMMAND} -DOBJDUMP=${CMAKE_OBJDUMP} -DIMAGE=$<TARGET_FILE:maif_m7_golden>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_pinned_image.cmake)
+
 # The installed cross package from an outside project: this build installed into a scratch prefix,
 # tests/consumer cross-built against it with the host's maif-codegen (imported by maifConfig.cmake).
 add_test(NAME m7_consumer_package
