@@ -3,9 +3,15 @@
 add_library(maif_test_support STATIC support/doctest_main.cpp support/allocation_counter.cpp)
 target_link_libraries(maif_test_support PUBLIC doctest::doctest PRIVATE maif_warnings)
 target_include_directories(maif_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# In the sanitizer tree the suites' own files and doctest's runner compile at -O0 (the libraries they
+# test keep that tree's -O1): clang's -O1 was four fifths of their compile (test_decoder_layers.cpp 33 s
+# against 7 s, the runner 12 s against 5), their run is short either way, and unoptimised code keeps
+# every load and store for ASan to check.
+set(maif_suite_opt "")
 if(MAIF_SANITIZE OR MAIF_FUZZ)
-  target_compile_options(maif_test_support PRIVATE -O0)  # as the suites below: doctest's runner, 12 s at -O1
+  set(maif_suite_opt -O0)
 endif()
+target_compile_options(maif_test_support PRIVATE ${maif_suite_opt})
 
 # The suites labelled "sanitize", as one build target: the ASan+UBSan tree of `bash .ci/setup test`
 # builds only these instead of everything (the generated model headers make a full build slow).
@@ -27,12 +33,7 @@ function(maif_add_doctest)
     maif_unity_build(${T_NAME} 8)  # a suite's files share doctest, Eigen and the kernel's headers
   endif()
   target_link_libraries(${T_NAME} PRIVATE maif_warnings maif_test_support ${T_LIBS})
-  if(MAIF_SANITIZE OR MAIF_FUZZ)
-    # The suites' own files at -O0 in the sanitizer tree (the libraries they test keep that tree's -O1):
-    # clang's -O1 was four fifths of their compile (test_decoder_layers.cpp 33 s against 7 s), their run
-    # is short either way, and unoptimised code keeps every load and store for ASan to check.
-    target_compile_options(${T_NAME} PRIVATE -O0)
-  endif()
+  target_compile_options(${T_NAME} PRIVATE ${maif_suite_opt})  # -O0 in the sanitizer tree (above)
   target_compile_definitions(${T_NAME} PRIVATE MAIF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              MAIF_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(T_PER_CASE)

@@ -13,13 +13,18 @@ set(allowed
   _ZN4maif6kernel14decoder_detail15store_relu_bitsIfEEvPKT_mPj
   _ZN4maif6kernel14decoder_detail15apply_relu_bitsIfEEvPKjmPT_)
 
+function(tool_output out)  # tool_output(out COMMAND...): COMMAND's standard output; stops if it fails
+  execute_process(COMMAND ${ARGN} OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${ARGN} failed")
+  endif()
+  set(${out} "${listing}" PARENT_SCOPE)
+endfunction()
+
 function(weak_functions out)  # weak_functions(out FILE...): the weak function symbols FILE... define
   set(names "")
   foreach(file IN LISTS ARGN)
-    execute_process(COMMAND ${NM} --defined-only ${file} OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
-    if(NOT rc EQUAL 0)
-      message(FATAL_ERROR "${NM} ${file} failed")
-    endif()
+    tool_output(listing ${NM} --defined-only ${file})
     string(REGEX MATCHALL "[0-9a-f]+ W [^\n]+" lines "${listing}")
     foreach(line IN LISTS lines)
       string(REGEX REPLACE "^[0-9a-f]+ W " "" name "${line}")
@@ -33,11 +38,7 @@ endfunction()
 function(code_of out symbol)  # code_of(out SYMBOL FILE...): SYMBOL's instructions, addresses dropped
   set(code "")
   foreach(file IN LISTS ARGN)
-    execute_process(COMMAND ${OBJDUMP} -d --no-show-raw-insn --disassemble=${symbol} ${file}
-                    OUTPUT_VARIABLE listing RESULT_VARIABLE rc)
-    if(NOT rc EQUAL 0)
-      message(FATAL_ERROR "${OBJDUMP} ${file} failed")
-    endif()
+    tool_output(listing ${OBJDUMP} -d --no-show-raw-insn --disassemble=${symbol} ${file})
     string(REGEX MATCHALL "\n *[0-9a-f]+:\t[^\n]+" lines "${listing}")
     foreach(line IN LISTS lines)
       string(REGEX REPLACE "^\n *[0-9a-f]+:\t" "" instruction "${line}")
