@@ -151,6 +151,29 @@ TEST_CASE_TEMPLATE("decoder layer: the float fast path computes the float refere
   check_fast_equals_reference_float<L>();
 }
 
+// The Winograd layers (float only: double runs the direct GEMM): the fast path against the float
+// reference, forward and input-VJP, and the adjoint identity of the fast path's linear part, both in
+// float, its sums taken in double.
+TEST_CASE_TEMPLATE("decoder layer: the Winograd fast path computes the float reference's values", L, ConvTWinograd,
+                   ConvTWinogradTanh) {
+  static_assert(maif::kernel::decoder_detail::winograd_chosen<float, L>() ==
+                maif::kernel::decoder_detail::unpinned_build);  // the builds with AVX2 do run it here
+  check_fast_equals_reference_float<L>();
+  using Lin = maif::test::Linearised<L>;
+  std::vector<float> v(in_size<L>), w(out_size<L>), zero(in_size<L>, 0.0f);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = maif::test::seeded_uniform(51, i);
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = maif::test::seeded_uniform(52, i);
+  const auto jv = forward<DecoderPath::fast, Lin, float>(v), b = forward<DecoderPath::fast, Lin, float>(zero);
+  const auto jtw = vjp<DecoderPath::fast, Lin, float>(jv, w);
+  double lhs = 0, rhs = 0, scale = 0;
+  for (std::size_t i = 0; i < jv.size(); ++i) {
+    lhs += (double(jv[i]) - b[i]) * w[i];
+    scale += std::fabs((double(jv[i]) - b[i]) * w[i]);
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) rhs += double(v[i]) * jtw[i];
+  CHECK(std::fabs(lhs - rhs) <= 1e-5 * scale);
+}
+
 TEST_CASE("decoder layer: a transposed convolution scatters each input through the kernel (hand case)") {
   // Each input pixel becomes a 2x2 block scaled by it: the definition of a stride-k transposed convolution.
   const std::vector<double> x{1, 10, 100, 1000};

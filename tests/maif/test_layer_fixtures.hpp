@@ -89,6 +89,10 @@ using ConvTRowsCo1 = TestLayer<maif::nets::conv_t({2, 5, 16}, 1, 4, 2, 1, Activa
 // and with all phases in one GEMM for the two-channel VJP).
 using ConvTRowPairs = TestLayer<maif::nets::conv_t({2, 8, 8}, 8, 4, 2, 1, Activation::relu), 12>;
 using ConvTRowPairsCo2 = TestLayer<maif::nets::conv_t({1, 8, 8}, 2, 4, 2, 1, Activation::identity), 13>;
+// The fast path's Winograd F(2x2, 2x2) (winograd_conv_t.hpp) takes this shape in the AVX2/AVX-512
+// float builds: 32 -> 16 channels, 32x32 -> 64x64 (the paper decoder's widest layer).
+using ConvTWinograd = TestLayer<maif::nets::conv_t({32, 32, 32}, 16, 4, 2, 1, Activation::relu), 14>;
+using ConvTWinogradTanh = TestLayer<maif::nets::conv_t({16, 32, 32}, 16, 4, 2, 1, Activation::tanh_relu), 15>;
 }  // namespace fixtures
 
 }  // namespace maif::test

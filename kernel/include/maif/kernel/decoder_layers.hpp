@@ -41,6 +41,9 @@
 //              output channels swapped and the shifts negated, over the phase's cotangent plane:
 //              again a gather, no scatter, reading the forward's packed weights transposed (strides, not a second copy).
 //              Sums run in a different order than the reference, so results agree to rounding.
+//              In the unpinned float builds, wide 4x4 stride-2 layers run Winograd F(2x2, 2x2)
+//              instead (winograd_conv_t.hpp, winograd_chosen below): 9 products per 2x2 tile of a
+//              phase instead of 16, again to rounding of the reference.
 // Both run in the scalar T (float, double, or a fixed-point type: weights enter as T(w)); no heap.
 // With int16 rows the fast path computes exactly the layer whose weights are row_weights * row_scale
 // (the scale is a power of two, so scaling a product or a sum by it is exact): the same bits as the
@@ -56,6 +59,7 @@
 #include "maif/kernel/decoder_vector.hpp"
 #include "maif/kernel/int16_rows.hpp"
 #include "maif/kernel/layer_desc.hpp"
+#include "maif/kernel/winograd_conv_t.hpp"
 
 namespace maif::kernel {
 
@@ -373,13 +377,140 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
   }
 }
 
+// Winograd F(2x2, 2x2) (winograd_conv_t.hpp) for a transposed convolution: in the unpinned float
+// builds, on the layers where it measured faster than the direct shifted GEMM: at least 16 input and
+// 16 output channels (the 9 GEMMs' depth and width) and at least 256 tiles per phase. Measured on
+// this repository's decoder shapes, best of 2000 calls on one core (bench/README.md): 32 -> 16
+// channels, 32x32 -> 64x64 (the paper decoder's third layer) forward 75.5 against 85.5 us, input-VJP
+// 71.6 against 87.5; 16 -> 32 channels, 16x16 -> 32x32 (64 tiles per phase) forward 40.7 against
+// 27.3, input-VJP 26.6 against 22.7: there the transforms cost more than the products save.
+template <class L>
+using WinogradOf = WinogradConvT<L, ConvT<L>, ConvTPlan<L>>;
+template <class T, class L>
+constexpr bool winograd_chosen() {
+  if constexpr (L::desc.kind != LayerKind::conv_transpose2d || !std::is_same_v<T, float> || !unpinned_build) {
+    return false;
+  } else {
+    using W = WinogradOf<L>;
+    if constexpr (!W::shape_ok) {
+      return false;
+    } else {
+      return W::chunks_ok && W::column_phases_pair && W::forward_in_bounds && W::vjp_in_bounds && ConvT<L>::ci >= 16 && ConvT<L>::co >= 16 && W::tiles >= 256;
+    }
+  }
+}
+
+// The forward of every phase from the padded input (layer_forward_fast's copy) into y: the weight
+// transforms of all phases, then per chunk of tile rows and phase the input transform, 9 GEMMs and the
+// output transform with bias and activation.
+template <class T, class L>
+void conv_t_forward_winograd(const T* padded, T* y, T* scratch) {
+  using G = ConvT<L>;
+  using P = ConvTPlan<L>;
+  using W = WinogradOf<L>;
+  constexpr auto A = L::desc.activation;
+  constexpr std::size_t vpoint = W::point_stride(G::ci), mpoint = W::point_stride(G::co);
+  constexpr std::size_t uplane = static_cast<std::size_t>(G::co) * G::ci;
+  T* u = scratch + P::fwd_padded;  // [phase][point][co][ci]
+  T* v = u + W::u_size;            // [px][point][ci][chunk tile]
+  T* m = v + 2 * 9 * vpoint;       // [point][co][chunk tile]
+  T* stage = m + 9 * mpoint;       // [px][co][chunk's phase rows][iw]
+  for (int f = 0; f < 4; ++f) W::template transform_weights<T>(f, u + f * 9 * uplane);
+  for (int chunk = 0; chunk < W::chunks; ++chunk) {
+    const int m0 = chunk * W::chunk_rows;
+    for (int py = 0; py < 2; ++py) {
+      // Both column phases' input transforms at once (px = 1 reads one column right of px = 0).
+      W::template transform_input<T>(padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp, P::Wp,
+                                     W::taps[2 * py].base_y + P::lo, W::taps[2 * py].base_x + P::lo, G::ci, m0, v,
+                                     v + 9 * vpoint);
+      for (int px = 0; px < 2; ++px) {
+        const int f = py * 2 + px;
+        const T* vf = v + px * 9 * vpoint;
+        for (int k = 0; k < 9; ++k)
+          shifted_gemm<T, G::co, G::ci, 1, W::range, P::block_j>(m + k * mpoint, W::chunk_tiles, vf + k * vpoint,
+                                                                 W::chunk_tiles, u + (f * 9 + k) * uplane,
+                                                                 std::array<int, 1>{0}, false);
+        W::template transform_output<T>(m, mpoint, G::co, stage + px * G::co * W::stage_plane, W::stage_plane, G::iw);
+      }
+      // Output (s a + py, s b + px) of phase (py, px) at phase row a = 2 m0 + r, column b.
+      for (int co = 0; co < G::co; ++co) {
+        const T bias = T(L::bias[co]);
+        for (int r = 0; r < 2 * W::chunk_rows; ++r) {
+          const T* __restrict even = stage + static_cast<std::size_t>(co) * W::stage_plane + r * G::iw;
+          const T* __restrict odd = even + G::co * W::stage_plane;
+          T* __restrict dst = y + (static_cast<std::size_t>(co) * G::oh + G::s * (2 * m0 + r) + py) * G::ow;
+          for (int b = 0; b < G::iw; ++b) {
+            dst[2 * b] = activate_fast<A>(even[b] + bias);
+            dst[2 * b + 1] = activate_fast<A>(odd[b] + bias);
+          }
+        }
+      }
+    }
+  }
+}
+
+// dx = W^T d (d: the pre-activation cotangent, co planes of oh x ow): every phase's cotangent plane
+// with a zero border and its flipped taps' transform (U's points reversed) first; then per chunk of
+// tile rows the 9 GEMMs accumulated over the phases and one output transform.
+template <class T, class L>
+void conv_t_input_vjp_winograd(const T* d, T* dx, T* scratch) {
+  using G = ConvT<L>;
+  using P = ConvTPlan<L>;
+  using W = WinogradOf<L>;
+  constexpr std::size_t dplane = static_cast<std::size_t>(W::dp_h) * W::dp_w;
+  constexpr std::size_t vpoint = W::point_stride(G::co), mpoint = W::point_stride(G::ci);
+  constexpr std::size_t uplane = static_cast<std::size_t>(G::co) * G::ci;
+  T* dp = scratch;                     // [phase][co] planes of dp_h x dp_w
+  T* u = dp + 4 * G::co * dplane + 1;  // [phase][point][co][ci]
+  T* v = u + W::u_size;                // [point][co][chunk tile]
+  T* m = v + 9 * vpoint;               // [point][ci][chunk tile]
+  // Each plane's border zero (its inside is written below), and the value after the last plane that
+  // the vector transform reads (winograd_conv_t.hpp).
+  for (int plane = 0; plane < 4 * G::co; ++plane) {
+    T* q = dp + plane * dplane;
+    for (int c = 0; c < W::dp_w; ++c) q[c] = q[(W::dp_h - 1) * W::dp_w + c] = T(0);
+    for (int r = 1; r < W::dp_h - 1; ++r) q[r * W::dp_w] = q[r * W::dp_w + W::dp_w - 1] = T(0);
+  }
+  dp[4 * G::co * dplane] = T(0);
+  for (int f = 0; f < 4; ++f) {
+    const auto& ph = P::plan[f];
+    for (int co = 0; co < G::co; ++co)
+      for (int a = 0; a < G::ih; ++a) {
+        const T* src = d + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
+        T* dst = dp + (f * G::co + co) * dplane + (a + 1) * W::dp_w + 1;
+        for (int b = 0; b < G::iw; ++b) dst[b] = src[G::s * b];
+      }
+    W::template transform_weights<T>(f, u + f * 9 * uplane);
+  }
+  for (int chunk = 0; chunk < W::chunks; ++chunk) {
+    const int m0 = chunk * W::chunk_rows;
+    for (int f = 0; f < 4; ++f) {
+      // dx(i, j) += sum_e h[ey][ex] d(i - base_y - 1 + ey, j - base_x - 1 + ex) with h the flipped taps;
+      // in the bordered plane d(a, b) is dp(a + 1, b + 1), so tile (m, n)'s patch starts at
+      // dp(2m - base_y, 2n - base_x).
+      W::template transform_input<T>(dp + f * G::co * dplane, static_cast<std::ptrdiff_t>(dplane), W::dp_w,
+                                     -W::taps[f].base_y, -W::taps[f].base_x, G::co, m0, v, static_cast<T*>(nullptr));
+      for (int k = 0; k < 9; ++k)
+        shifted_gemm<T, G::ci, G::co, 1, W::range, P::block_j, 1, G::ci>(
+            m + k * mpoint, W::chunk_tiles, v + k * vpoint, W::chunk_tiles, u + (f * 9 + 8 - k) * uplane,
+            std::array<int, 1>{0}, f > 0);
+    }
+    W::template transform_output<T>(m, mpoint, G::ci, dx + 2 * m0 * G::iw, static_cast<std::size_t>(G::ih) * G::iw, G::iw);
+  }
+}
+
 }  // namespace decoder_detail
 
 // Scratch values the fast path of layer L needs (1 for FC layers, which need none).
 template <class L>
 constexpr std::size_t fast_scratch_size() {
   if constexpr (L::desc.kind == LayerKind::conv_transpose2d) {
-    return decoder_detail::ConvTPlan<L>::scratch_size;
+    constexpr std::size_t direct = decoder_detail::ConvTPlan<L>::scratch_size;
+    if constexpr (decoder_detail::winograd_chosen<float, L>()) {
+      constexpr std::size_t winograd = decoder_detail::WinogradOf<L>::scratch_size;
+      return winograd > direct ? winograd : direct;
+    }
+    return direct;
   } else {
     return 1;
   }
@@ -520,6 +651,10 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
         for (int c = P::lo + G::iw; c < P::Wp; ++c) dst[c] = T(0);
       }
     for (std::size_t i = static_cast<std::size_t>(G::ci) * P::Hp * P::Wp; i < P::fwd_padded; ++i) padded[i] = T(0);
+    if constexpr (decoder_detail::winograd_chosen<T, L>()) {
+      decoder_detail::conv_t_forward_winograd<T, L>(padded, y, scratch);
+      return;
+    }
     [&]<std::size_t... R>(std::index_sequence<R...>) {
       (decoder_detail::conv_t_forward_group<T, L, R>(y, padded, phase_out, std::make_index_sequence<P::group>{}), ...);
     }(std::make_index_sequence<P::phases / P::group>{});
@@ -573,6 +708,10 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
     // cotangent is read at m - shift_t, a shifted GEMM over the cotangent planes.
     using G = decoder_detail::ConvT<L>;
     using P = decoder_detail::ConvTPlan<L>;
+    if constexpr (decoder_detail::winograd_chosen<T, L>()) {
+      decoder_detail::conv_t_input_vjp_winograd<T, L>(d, dx, scratch);
+      return;
+    }
     T* planes = scratch;                                                          // co planes of vjp_ds
     T* dpad = scratch + static_cast<std::size_t>(P::vjp_group) * G::co * P::vjp_ds;  // ci planes of vjp_n
 #if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
