@@ -472,16 +472,20 @@ void conv_t_input_vjp_winograd(const T* d, T* dx, T* scratch) {
     for (int r = 1; r < W::dp_h - 1; ++r) q[r * W::dp_w] = q[r * W::dp_w + W::dp_w - 1] = T(0);
   }
   dp[4 * G::co * dplane] = T(0);
-  for (int f = 0; f < 4; ++f) {
-    const auto& ph = P::plan[f];
-    for (int co = 0; co < G::co; ++co)
-      for (int a = 0; a < G::ih; ++a) {
-        const T* src = d + (static_cast<std::size_t>(co) * G::oh + G::s * a + ph.py) * G::ow + ph.px;
-        T* dst = dp + (f * G::co + co) * dplane + (a + 1) * W::dp_w + 1;
-        for (int b = 0; b < G::iw; ++b) dst[b] = src[G::s * b];
+  // Phase (py, px)'s plane holds d's row s a + py, columns s b + px: each row of d split once into its
+  // even and odd columns, the two column phases of its row phase.
+  for (int co = 0; co < G::co; ++co)
+    for (int r = 0; r < G::oh; ++r) {
+      const int py = r % 2, a = r / 2;
+      const T* __restrict src = d + (static_cast<std::size_t>(co) * G::oh + r) * G::ow;
+      T* __restrict even = dp + ((2 * py) * G::co + co) * dplane + (a + 1) * W::dp_w + 1;
+      T* __restrict odd = even + G::co * dplane;
+      for (int b = 0; b < G::iw; ++b) {
+        even[b] = src[2 * b];
+        odd[b] = src[2 * b + 1];
       }
-    W::template transform_weights<T>(f, u + f * 9 * uplane);
-  }
+    }
+  for (int f = 0; f < 4; ++f) W::template transform_weights<T>(f, u + f * 9 * uplane);
   for (int chunk = 0; chunk < W::chunks; ++chunk) {
     const int m0 = chunk * W::chunk_rows;
     for (int f = 0; f < 4; ++f) {

@@ -17,7 +17,7 @@
 //   input transform   V = B^T d B,  B^T = [1 -1 0; 0 1 0; 0 -1 1]
 //   weight transform  U = G g G^T,  G   = [1 0; 1 1; 0 1]
 //   products          M_uv = sum over input channels of U_uv V_uv: 9 GEMMs, one per point (u, v),
-//                     over all tiles of the plane at once (shifted_gemm with one tap, no shift)
+//                     over a chunk of tiles at a time (shifted_gemm with one tap, no shift)
 //   output transform  o = A^T M A,  A^T = [1 1 0; 0 1 1]
 // The input-VJP is the adjoint: for each phase, the correlation of the phase's cotangent plane with
 // the flipped taps (whose U is U with its points reversed, U'_uv = U_(2-u)(2-v)), summed over the
@@ -88,9 +88,11 @@ struct WinogradConvT {
   static constexpr int tile_rows = G::ih / 2, tile_cols = G::iw / 2;  // per phase (forward) and per dx plane (VJP)
   static constexpr int tiles = tile_rows * tile_cols;
   // Tiles are processed a chunk of tile rows at a time, through transform, GEMMs and output transform,
-  // so that the chunk's transformed values stay in the L1 cache: the whole plane's (9/4 of the
-  // input's size, per phase) would stream through L2 three times. A chunk is one GEMM register block of
-  // tiles where the rows allow (block_j: 32 tiles with AVX-512).
+  // so that the chunk's transformed values stay close to the core: the whole plane's (9/4 of the
+  // input's size, per phase) streamed through L2 and made the input transform alone 2.5x slower. A
+  // chunk is one GEMM register block of tiles where the rows allow (block_j: 32 tiles with AVX-512;
+  // measured on the paper decoder's third layer: 16-tile chunks slow its GEMMs by a third, 64 and 128
+  // are no faster).
   static constexpr int chunk_rows = [] {
     int r = tile_cols >= P::block_j ? 1 : P::block_j / tile_cols;
     while (r > 1 && tile_rows % r != 0) --r;
