@@ -78,6 +78,14 @@ elseif(maif_dnnl_loadable)
   message(STATUS "maif-bench: oneDNN not found (set dnnl_DIR), building without the oneDNN comparison")
 endif()
 
+# conv_t_bench --json OUT: the fast path's transposed convolutions of the paper decoder and mvae128, each
+# layer as the kernel runs it (Winograd where chosen) and on the direct shifted GEMM, one core.
+if(TARGET maif_model_mvae128_random AND TARGET maif_model_paper_random)
+  add_executable(conv_t_bench conv_t_bench.cpp)
+  target_link_libraries(conv_t_bench PRIVATE maif_warnings maif_atomic_file maif_kernel_fast maif_model_paper_random
+                        maif_model_mvae128_random CLI11::CLI11 nlohmann_json::nlohmann_json)
+endif()
+
 # maif-bench --json OUT: MAIF step latency (mvae128 at 128x128, the paper's architecture; fast and
 # reference decoder paths) next to PAIF and BPC, multiply-adds and GFLOP/s against an Eigen GEMM peak,
 # and the same decoders in libtorch and in oneDNN when they were found. Uses the trained mvae128 model when

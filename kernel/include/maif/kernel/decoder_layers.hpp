@@ -386,16 +386,21 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
 // 27.3, input-VJP 26.6 against 22.7: there the transforms cost more than the products save.
 template <class L>
 using WinogradOf = WinogradConvT<L, ConvT<L>, ConvTPlan<L>>;
+// A layer type may opt out with `static constexpr bool winograd = false;` (bench/conv_t_bench.cpp times
+// both paths of the same layer that way).
 template <class T, class L>
 constexpr bool winograd_chosen() {
   if constexpr (L::desc.kind != LayerKind::conv_transpose2d || !std::is_same_v<T, float> || !unpinned_build) {
+    return false;
+  } else if constexpr (requires { requires !L::winograd; }) {
     return false;
   } else {
     using W = WinogradOf<L>;
     if constexpr (!W::shape_ok) {
       return false;
     } else {
-      return W::chunks_ok && W::column_phases_pair && W::forward_in_bounds && W::vjp_in_bounds && ConvT<L>::ci >= 16 && ConvT<L>::co >= 16 && W::tiles >= 256;
+      return W::chunks_ok && W::column_phases_pair && W::forward_in_bounds && W::vjp_in_bounds &&
+             ConvT<L>::ci >= 16 && ConvT<L>::co >= 16 && W::tiles >= 256;
     }
   }
 }
