@@ -4,8 +4,9 @@
 // input-VJP, for every transposed-convolution layer of the paper decoder and of mvae128 (their
 // generated headers, random-init weights; the same shapes as the trained models), each timed twice in
 // the same run: as the kernel runs it (Winograd F(2x2, 2x2) where winograd_chosen picks it,
-// winograd_conv_t.hpp) and on the direct shifted GEMM (the same layer with Winograd opted out). So the
-// choice winograd_chosen makes can be checked on any machine. Thread CPU per call (CLOCK_THREAD_CPUTIME_ID:
+// winograd_conv_t.hpp) and on the direct shifted GEMM (the same layer with Winograd opted out), and
+// layers the rule leaves direct also on Winograd where their geometry allows. So the choice
+// winograd_chosen makes can be checked on any machine. Thread CPU per call (CLOCK_THREAD_CPUTIME_ID:
 // preemption excluded) and wall time, p50/p99/p99.9/max by nearest rank. Inputs and cotangents are
 // seeded; each layer's two paths are checked against each other (relative 1e-4 of the largest value)
 // before timing. Prints a table and writes JSON; never fails on timing.
@@ -36,10 +37,14 @@ double thread_cpu_us() {
   return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
 }
 
-// The same layer on the direct shifted GEMM.
+// The same layer on the direct shifted GEMM, and on Winograd wherever its geometry allows it.
 template <class L>
 struct Direct : L {
   static constexpr bool winograd = false;
+};
+template <class L>
+struct Forced : L {
+  static constexpr bool winograd = true;
 };
 
 float seeded(std::uint64_t seed, std::size_t i) {  // in [-1, 1), splitmix64
@@ -131,6 +136,21 @@ bool time_layer(const char* model, const char* name, int calls, std::vector<Laye
   add("direct", "input-VJP", time_calls(calls, [&] {
         maif::kernel::layer_input_vjp_fast<float, Direct<L>>(direct.d.data(), direct.dx.data(), direct.scratch.data());
       }));
+  // Winograd on a layer the rule leaves direct (where its geometry allows), to show why it does.
+  if constexpr (maif::kernel::decoder_detail::winograd_chosen<float, Forced<L>>() &&
+                !maif::kernel::decoder_detail::winograd_chosen<float, L>()) {
+    Buffers forced = buffers<Forced<L>>();
+    add("winograd (forced)", "forward", time_calls(calls, [&] {
+          maif::kernel::layer_forward_fast<float, Forced<L>>(forced.x.data(), forced.y.data(), forced.scratch.data());
+        }));
+    add("winograd (forced)", "input-VJP", time_calls(calls, [&] {
+          maif::kernel::layer_input_vjp_fast<float, Forced<L>>(forced.d.data(), forced.dx.data(), forced.scratch.data());
+        }));
+    if (!(relative_difference(forced.y, direct.y) <= 1e-4) || !(relative_difference(forced.dx, direct.dx) <= 1e-4)) {
+      std::fprintf(stderr, "conv_t_bench: %s %s: forced Winograd disagrees with the direct path\n", model, name);
+      return false;
+    }
+  }
   return true;
 }
 
@@ -159,14 +179,14 @@ int main(int argc, char** argv) {
   if (!ok) return 1;
 
   std::printf("thread CPU per call (us), %d calls, CPU %d:\n", calls, cpu);
-  std::printf("%-8s %-8s %-24s %-18s %-10s %9s %9s %9s %9s %9s\n", "model", "layer", "shape", "path", "pass", "p50",
+  std::printf("%-8s %-8s %-24s %-20s %-10s %9s %9s %9s %9s %9s\n", "model", "layer", "shape", "path", "pass", "p50",
               "p99", "p99.9", "max", "wall p50");
   nlohmann::ordered_json out;
   out["calls"] = calls;
   out["cpu"] = cpu;
   out["layers"] = nlohmann::ordered_json::array();
   for (const LayerRow& r : rows) {
-    std::printf("%-8s %-8s %-24s %-18s %-10s %9.2f %9.2f %9.2f %9.2f %9.2f\n", r.model.c_str(), r.layer.c_str(),
+    std::printf("%-8s %-8s %-24s %-20s %-10s %9.2f %9.2f %9.2f %9.2f %9.2f\n", r.model.c_str(), r.layer.c_str(),
                 r.shape.c_str(), r.path.c_str(), r.pass.c_str(), r.timing.cpu.p50, r.timing.cpu.p99, r.timing.cpu.p999,
                 r.timing.cpu.max, r.timing.wall.p50);
     out["layers"].push_back({{"model", r.model},

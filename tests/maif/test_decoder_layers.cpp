@@ -155,16 +155,21 @@ TEST_CASE_TEMPLATE("decoder layer: the float fast path computes the float refere
 // reference, forward and input-VJP, and the adjoint identity of the fast path's linear part, both in
 // float, its sums taken in double.
 template <class L>
-struct WithoutWinograd : L {  // the opt-out conv_t_bench uses to time the direct path of the same layer
+struct WithoutWinograd : L {  // the override conv_t_bench uses to time the direct path of the same layer
   static constexpr bool winograd = false;
+};
+template <class L>
+struct WithWinograd : L {  // and Winograd on a layer the size rule leaves direct
+  static constexpr bool winograd = true;
 };
 
 TEST_CASE_TEMPLATE("decoder layer: the Winograd fast path computes the float reference's values", L, ConvTWinograd,
-                   ConvTWinogradTanh) {
+                   ConvTWinogradTanh, WithWinograd<ConvTRowPairs>) {
   static_assert(maif::kernel::decoder_detail::winograd_chosen<float, L>() ==
                 maif::kernel::decoder_detail::unpinned_build);  // the builds with AVX2 do run it here
   static_assert(!maif::kernel::decoder_detail::winograd_chosen<float, WithoutWinograd<L>>());
   static_assert(!maif::kernel::decoder_detail::winograd_chosen<double, L>());
+  static_assert(!maif::kernel::decoder_detail::winograd_chosen<float, ConvTRowPairs>());  // too narrow for the rule
   check_fast_equals_reference_float<L>();
   using Lin = maif::test::Linearised<L>;
   std::vector<float> v(in_size<L>), w(out_size<L>), zero(in_size<L>, 0.0f);

@@ -379,15 +379,16 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
 
 // Winograd F(2x2, 2x2) (winograd_conv_t.hpp) for a transposed convolution: in the unpinned float
 // builds, on the layers where it measured faster than the direct shifted GEMM: at least 16 input and
-// 16 output channels (the 9 GEMMs' depth and width) and at least 256 tiles per phase. Measured on
-// this repository's decoder shapes, best of 2000 calls on one core (bench/README.md): 32 -> 16
-// channels, 32x32 -> 64x64 (the paper decoder's third layer) forward 75.5 against 85.5 us, input-VJP
-// 71.6 against 87.5; 16 -> 32 channels, 16x16 -> 32x32 (64 tiles per phase) forward 40.7 against
-// 27.3, input-VJP 26.6 against 22.7: there the transforms cost more than the products save.
+// 16 output channels (the 9 GEMMs' depth and width) and at least 256 tiles per phase. Measured with
+// bench/conv_t_bench on this repository's decoder layers (bench/README.md): the paper decoder's
+// 32 -> 16 channels, 32x32 -> 64x64 runs 69.9 against 84.8 us forward, 68.4 against 82.1 input-VJP;
+// forced onto the others it is slower (up to 2.1x), except mvae128's 16 -> 8 channels, 32x32 -> 64x64
+// (4 % and 15 % faster), left direct so that the shipped model's float results stay as they are.
 template <class L>
 using WinogradOf = WinogradConvT<L, ConvT<L>, ConvTPlan<L>>;
-// A layer type may opt out with `static constexpr bool winograd = false;` (bench/conv_t_bench.cpp times
-// both paths of the same layer that way).
+// A layer type may set `static constexpr bool winograd` to override the size rule: false runs the
+// direct GEMM, true runs Winograd wherever its geometry allows (bench/conv_t_bench.cpp times every
+// layer both ways, so the rule can be checked on any machine).
 template <class T, class L>
 constexpr bool winograd_chosen() {
   if constexpr (L::desc.kind != LayerKind::conv_transpose2d || !std::is_same_v<T, float> || !unpinned_build) {
@@ -399,8 +400,9 @@ constexpr bool winograd_chosen() {
     if constexpr (!W::shape_ok) {
       return false;
     } else {
-      return W::chunks_ok && W::column_phases_pair && W::forward_in_bounds && W::vjp_in_bounds &&
-             ConvT<L>::ci >= 16 && ConvT<L>::co >= 16 && W::tiles >= 256;
+      constexpr bool possible = W::chunks_ok && W::column_phases_pair && W::forward_in_bounds && W::vjp_in_bounds;
+      if constexpr (requires { requires L::winograd; }) return possible;
+      return possible && ConvT<L>::ci >= 16 && ConvT<L>::co >= 16 && W::tiles >= 256;
     }
   }
 }
