@@ -53,7 +53,7 @@ endif()
 find_file(MAIF_DNNL_CONFIG dnnl-config.cmake HINTS ${dnnl_DIR}
           PATH_SUFFIXES lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/dnnl lib/cmake/dnnl lib64/cmake/dnnl)
 set(maif_dnnl_loadable ON)
-if(MAIF_DNNL_CONFIG)
+if(MAIF_DNNL_CONFIG AND EXISTS "${MAIF_DNNL_CONFIG}")  # a cached path whose package was since removed: skip
   file(STRINGS "${MAIF_DNNL_CONFIG}" maif_dnnl_ocl REGEX "set\\(DNNL_GPU_RUNTIME \"OCL\"\\)")
   if(maif_dnnl_ocl)
     find_package(OpenCL QUIET)

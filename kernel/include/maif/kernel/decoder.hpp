@@ -26,6 +26,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "maif/kernel/decoder_layers.hpp"
@@ -175,12 +176,60 @@ inline bool relu_bit(const std::uint32_t* bits, std::size_t i) {
   return (bits[relu_bit_word(i)] >> relu_bit_shift(i)) & 1u;
 }
 
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+// The two loops below over whole blocks of 512 values, in vector registers (the unpinned float builds):
+// GCC vectorised the scalar loops over the bit rows, with two permutes per 16 values, and the two
+// passes took 8 % of the paper decoder's step. The same bits and the same dy, in the same layout.
+typedef std::int32_t relu_word_vector
+    __attribute__((vector_size(float_lanes * sizeof(std::int32_t)), aligned(alignof(std::int32_t)), __may_alias__));
+inline constexpr std::size_t relu_word_vectors = relu_bit_lanes / float_lanes;  // per row of 16 values
+static_assert(relu_bit_lanes % float_lanes == 0, "rows of whole vectors");
+
+// Returns the values done (whole blocks).
+inline std::size_t store_relu_bits_vector(const float* y, std::size_t n, std::uint32_t* bits) {
+  const std::size_t whole = n / relu_bit_block * relu_bit_block;
+  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+    relu_word_vector word[relu_word_vectors] = {};
+    for (unsigned k = 0; k < 32; ++k) {
+      const auto bit = static_cast<std::int32_t>(std::uint32_t(1) << k);
+#pragma GCC unroll 4
+      for (std::size_t h = 0; h < relu_word_vectors; ++h)
+        word[h] |= (load_vector(y + base + k * relu_bit_lanes + h * float_lanes) > float_vector{}) & bit;
+    }
+    for (std::size_t h = 0; h < relu_word_vectors; ++h)
+      *reinterpret_cast<relu_word_vector*>(bits + base / 32 + h * float_lanes) = word[h];
+  }
+  return whole;
+}
+
+inline std::size_t apply_relu_bits_vector(const std::uint32_t* bits, std::size_t n, float* dy) {
+  const std::size_t whole = n / relu_bit_block * relu_bit_block;
+  for (std::size_t base = 0; base < whole; base += relu_bit_block) {
+    relu_word_vector word[relu_word_vectors];
+    for (std::size_t h = 0; h < relu_word_vectors; ++h)
+      word[h] = *reinterpret_cast<const relu_word_vector*>(bits + base / 32 + h * float_lanes);
+    for (unsigned k = 0; k < 32; ++k)
+#pragma GCC unroll 4
+      for (std::size_t h = 0; h < relu_word_vectors; ++h) {
+        float* d = dy + base + k * relu_bit_lanes + h * float_lanes;
+        const relu_word_vector set = (word[h] >> k) & 1;
+        store_vector(d, set != 0 ? load_vector(d) : float_vector{});
+      }
+  }
+  return whole;
+}
+#endif
+
 // bits := (y > 0) for a whole layer of n values.
 // (Both loops run whole rows of 16 values, including the rows of a last, partial block: the joint
 // decoder's ReLU layers, 128 and 64 values, are all partial block; only a last partial row is scalar.)
 template <class T>
 void store_relu_bits(const T* y, std::size_t n, std::uint32_t* bits) {
-  for (std::size_t base = 0; base < n; base += relu_bit_block) {
+  std::size_t first = 0;
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+  if constexpr (std::is_same_v<T, float> && unpinned_float_kernels) first = store_relu_bits_vector(y, n, bits);
+#endif
+  for (std::size_t base = first; base < n; base += relu_bit_block) {
     const std::size_t left = n - base;
     const unsigned rows = left >= relu_bit_block ? 32u : static_cast<unsigned>(left / relu_bit_lanes);
     std::uint32_t word[relu_bit_lanes] = {};
@@ -196,7 +245,11 @@ void store_relu_bits(const T* y, std::size_t n, std::uint32_t* bits) {
 // dy := (y > 0) ? dy : 0 from the bits, for a whole layer of n values (act' of ReLU).
 template <class T>
 void apply_relu_bits(const std::uint32_t* bits, std::size_t n, T* dy) {
-  for (std::size_t base = 0; base < n; base += relu_bit_block) {
+  std::size_t first = 0;
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+  if constexpr (std::is_same_v<T, float> && unpinned_float_kernels) first = apply_relu_bits_vector(bits, n, dy);
+#endif
+  for (std::size_t base = first; base < n; base += relu_bit_block) {
     const std::size_t left = n - base;
     const unsigned rows = left >= relu_bit_block ? 32u : static_cast<unsigned>(left / relu_bit_lanes);
     const std::uint32_t* word = bits + base / 32;
