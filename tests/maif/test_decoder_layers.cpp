@@ -130,6 +130,10 @@ constexpr bool by_rows = maif::kernel::decoder_detail::ConvTPlan<L>::fwd_range.r
 static_assert(by_rows<ConvTRowsCo2> && by_rows<ConvTRowsCo8> && by_rows<ConvTRowsCo1> && by_rows<ConvTRowPairs> &&
               by_rows<ConvTRowPairsCo2>);
 static_assert(!by_rows<ConvTK4S2>);  // 3 x 5 input: rows of 3 columns stay flat
+// The one-output-channel forward (every phase in one pass) is what the float tests of ConvTRowsCo1 run
+// in the AVX2/AVX-512 builds.
+static_assert(maif::kernel::decoder_detail::ConvTPlan<ConvTRowsCo1>::fwd_one_channel ==
+              maif::kernel::decoder_detail::unpinned_build);
 
 TEST_CASE_TEMPLATE("decoder layer: input-VJP matches central finite differences (double, both paths)", L,
                    MAIF_LAYER_TYPES) {

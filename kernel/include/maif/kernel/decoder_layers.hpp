@@ -263,7 +263,71 @@ struct ConvTPlan {
   // Phases computed before their outputs are written (see layer_forward_fast): the s phases of one
   // row phase py where the build interleaves them, else one.
   static constexpr int group = interleave_phases ? G::s : 1;
-  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(group) * G::co * fwd_n;
+  // One output channel, in the unpinned builds: every phase in one pass (conv_t_one_channel_forward_vector),
+  // which needs every phase's plane at once. Its tables: each shift the phases read as a row offset (a
+  // multiple of Wp) plus a column offset below one_channel_cols, both descending, and each phase's slot
+  // for each such pair.
+  static constexpr int one_channel_cols = 3;
+  static constexpr bool phases_alike = [] {
+    for (const Phase& ph : plan)
+      if (ph.rows != G::max_rows || ph.cols != G::max_cols) return false;
+    return true;
+  }();
+  static constexpr int one_channel_rows = [] {  // distinct row offsets (0 if the scheme does not apply)
+    std::array<int, phases * taps> rows{};
+    int n = 0;
+    for (const Phase& ph : plan)
+      for (int t = 0; t < taps; ++t) {
+        if (ph.ky[t] < 0) return 0;
+        const int row = ph.shift[t] / Wp * Wp, col = ph.shift[t] - row;
+        if (col >= one_channel_cols) return 0;
+        if (t > 0 && ph.shift[t] >= ph.shift[t - 1]) return 0;  // slots in descending shifts
+        bool found = false;
+        for (int k = 0; k < n; ++k) found = found || rows[k] == row;
+        if (!found) rows[n++] = row;
+      }
+    return n;
+  }();
+  static constexpr bool fwd_one_channel = unpinned_build && G::co == 1 && phases > 1 && phases_alike &&
+                                          one_channel_rows > 0 && fwd_range.rows > 1 &&
+                                          fwd_range.cols % (block_j / 2) == 0;
+  static constexpr int one_channel_row_count = one_channel_rows > 0 ? one_channel_rows : 1;
+  static constexpr std::array<int, one_channel_row_count> one_channel_row_offset = [] {
+    std::array<int, one_channel_row_count> out{};
+    int n = 0;
+    for (const Phase& ph : plan)
+      for (int t = 0; t < taps && one_channel_rows > 0; ++t) {
+        const int row = ph.shift[t] / Wp * Wp;
+        bool found = false;
+        for (int k = 0; k < n; ++k) found = found || out[k] == row;
+        if (!found && n < one_channel_row_count) out[n++] = row;
+      }
+    for (int a = 0; a < n; ++a)  // descending
+      for (int b = a + 1; b < n; ++b)
+        if (out[b] > out[a]) {
+          const int tmp = out[a];
+          out[a] = out[b];
+          out[b] = tmp;
+        }
+    return out;
+  }();
+  static constexpr std::array<std::array<int, one_channel_row_count * one_channel_cols>, phases> one_channel_slot = [] {
+    std::array<std::array<int, one_channel_row_count * one_channel_cols>, phases> out{};
+    for (int f = 0; f < phases; ++f)
+      for (int r = 0; r < one_channel_row_count; ++r)
+        for (int c = 0; c < one_channel_cols; ++c) {
+          out[f][r * one_channel_cols + c] = -1;
+          for (int t = 0; t < taps; ++t)
+            if (plan[f].ky[t] >= 0 && plan[f].shift[t] == one_channel_row_offset[r] + c) out[f][r * one_channel_cols + c] = t;
+        }
+    return out;
+  }();
+  static constexpr int fwd_planes = fwd_one_channel ? phases : group;
+  // conv_t_one_channel_forward_vector reads a vector past each row's values: still inside the padded copy.
+  static_assert(!fwd_one_channel ||
+                (G::ci - 1) * Hp * Wp + (fwd_range.rows - 1) * fwd_range.stride + one_channel_row_offset[0] +
+                        fwd_range.cols + 2 * (block_j / 2) <= static_cast<int>(fwd_padded));
+  static constexpr std::size_t fwd_size = fwd_padded + static_cast<std::size_t>(fwd_planes) * G::co * fwd_n;
   // VJP: the phase's cotangent planes (co planes of stride vjp_ds, valid values at [front, front + rows*Wp))
   // and the input cotangent accumulators (ci planes of vjp_n, padded coordinates from row lo).
   static constexpr int vjp_n = round_up(G::ih * Wp);
@@ -336,21 +400,16 @@ inline void interleave(T* __restrict dst, const T* __restrict src) {
     for (int x = 0; x < Group; ++x) dst[S * b + x] = src[x * Plane + b];
 }
 
-// The fast forward of one group of a transposed convolution's phases (ConvTPlan::group of them,
-// consecutive px of one py, or a single phase): the group's shifted GEMMs into its phase planes, then
-// bias and activation written to y, the group's phases interleaved, so that a row of y is written
-// contiguously rather than one strided value at a time.
-template <class T, class L, std::size_t R, std::size_t... X>
-inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index_sequence<X...>) {
+// The fast forward's output of one group of a transposed convolution's phases (ConvTPlan::group of
+// them, consecutive px of one py, or a single phase), from their phase planes: bias and activation
+// written to y, the group's phases interleaved, so that a row of y is written contiguously rather than
+// one strided value at a time.
+template <class T, class L, std::size_t R>
+inline void conv_t_forward_epilogue(T* y, T* phase_out) {
   using G = ConvT<L>;
   using P = ConvTPlan<L>;
   constexpr auto A = L::desc.activation;
   constexpr std::size_t plane = static_cast<std::size_t>(G::co) * P::fwd_n;
-  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_range, P::block_j>(
-       phase_out + X * plane, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
-       std::data(L::forward_weights) + (R * P::group + X) * G::co * G::ci * P::taps, P::plan[R * P::group + X].shift,
-       false),
-   ...);
   constexpr auto& first = P::plan[R * P::group];
   constexpr int cols = P::plan[R * P::group + P::group - 1].cols;  // the group's fewest
   for (int co = 0; co < G::co; ++co) {
@@ -375,6 +434,21 @@ inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index
         for (int b = cols; b < P::plan[R * P::group + x].cols; ++b) dst[G::s * b + x] = src[x * plane + b];
     }
   }
+}
+
+// The fast forward of one group of phases: the group's shifted GEMMs into its phase planes, then
+// conv_t_forward_epilogue.
+template <class T, class L, std::size_t R, std::size_t... X>
+inline void conv_t_forward_group(T* y, const T* padded, T* phase_out, std::index_sequence<X...>) {
+  using G = ConvT<L>;
+  using P = ConvTPlan<L>;
+  constexpr std::size_t plane = static_cast<std::size_t>(G::co) * P::fwd_n;
+  (shifted_gemm<T, G::co, G::ci, P::taps, P::fwd_range, P::block_j>(
+       phase_out + X * plane, P::fwd_n, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp,
+       std::data(L::forward_weights) + (R * P::group + X) * G::co * G::ci * P::taps, P::plan[R * P::group + X].shift,
+       false),
+   ...);
+  conv_t_forward_epilogue<T, L, R>(y, phase_out);
 }
 
 // Winograd F(2x2, 2x2) (winograd_conv_t.hpp) for a transposed convolution: in the unpinned float
@@ -666,6 +740,20 @@ void layer_forward_fast(const T* x, T* y, T* scratch) {
       decoder_detail::conv_t_forward_winograd<T, L>(padded, y, scratch);
       return;
     }
+#if defined(__GNUC__) && !defined(MAIF_KERNEL_PORTABLE)
+    if constexpr (std::is_same_v<T, float> && P::fwd_one_channel) {
+      // Every phase at once into phase_out's planes, then each group's output as below.
+      constexpr std::size_t plane = P::fwd_n;
+      decoder_detail::conv_t_one_channel_forward_vector<G::ci, P::taps, P::phases, P::one_channel_row_count,
+                                                        P::one_channel_cols, P::fwd_range, P::one_channel_row_offset,
+                                                        P::one_channel_slot>(
+          phase_out, plane, padded, static_cast<std::ptrdiff_t>(P::Hp) * P::Wp, std::data(L::forward_weights));
+      [&]<std::size_t... R>(std::index_sequence<R...>) {
+        (decoder_detail::conv_t_forward_epilogue<T, L, R>(y, phase_out + R * P::group * plane), ...);
+      }(std::make_index_sequence<P::phases / P::group>{});
+      return;
+    }
+#endif
     [&]<std::size_t... R>(std::index_sequence<R...>) {
       (decoder_detail::conv_t_forward_group<T, L, R>(y, padded, phase_out, std::make_index_sequence<P::group>{}), ...);
     }(std::make_index_sequence<P::phases / P::group>{});
@@ -757,11 +845,7 @@ void layer_input_vjp_fast(const T* d, T* dx, T* scratch) {
     // The planes are zero outside each phase's values. Where every phase has the same rows and
     // columns, each overwrites exactly the previous one's values, so they are zeroed once.
     constexpr std::size_t planes_size = static_cast<std::size_t>(G::co) * P::vjp_ds;
-    constexpr bool phases_alike = [] {
-      for (const auto& ph : P::plan)
-        if (ph.rows != G::max_rows || ph.cols != G::max_cols) return false;
-      return true;
-    }();
+    constexpr bool phases_alike = P::phases_alike;
     if constexpr (phases_alike)
       for (std::size_t i = 0; i < planes_size; ++i) planes[i] = T(0);
     [&]<std::size_t... F>(std::index_sequence<F...>) {

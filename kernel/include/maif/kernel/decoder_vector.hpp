@@ -93,6 +93,20 @@ inline float_vector load_vector(const std::int16_t* p) {
 // product, which never changes a sum that starts at +0.)
 inline float_vector broadcast(float w) { return w - float_vector{}; }
 
+// Lanes c .. c + float_lanes - 1 of the pair (lo, hi): the vector one would load c floats further on.
+template <int C, int... I>
+inline float_vector lane_shift(float_vector lo, float_vector hi, std::integer_sequence<int, I...>) {
+  return __builtin_shufflevector(lo, hi, (C + I)...);
+}
+template <int C>
+inline float_vector lane_shift(float_vector lo, float_vector hi) {
+  if constexpr (C == 0) {
+    return lo;
+  } else {
+    return lane_shift<C>(lo, hi, std::make_integer_sequence<int, float_lanes>{});
+  }
+}
+
 // Half a vector register, for rows of half a vector's floats: two rows (RS apart) fill one vector.
 inline constexpr int half_lanes = float_lanes / 2;
 typedef float half_vector
@@ -221,6 +235,63 @@ inline void shifted_gemm_phases_vector(float* out, std::ptrdiff_t out_stride, co
                                                                           phase_stride, w_o, phase_w_stride, shift,
                                                                           accumulate);
     });
+  }
+}
+
+// The forward of a one-output-channel transposed convolution, every phase in one pass (the unpinned
+// builds' layer_forward_fast): out[f * phase_plane + j] = sum over inputs i and phase f's slots t of
+// w[f * NI * NT + i * NT + t] * in[i * in_stride + j + shift_f[t]], for the j of S (rows of whole
+// vectors). Every shift the phases read is a row offset (row_offset[r], NR of them) plus a column offset
+// c < NC; slot[f][r * NC + c] is phase f's slot reading it (-1: none), both offsets descending, as each
+// phase's slots are. Why: with one output channel the per-phase GEMM loads one shifted (misaligned)
+// vector per multiply-add; here each row offset's vectors are loaded once and the column-shifted ones
+// formed from them by lane shifts, for all phases. Each output's sum runs over i, then its slots in
+// order, as the per-phase GEMM's: the same bits. Reads up to a vector past each row's last value.
+template <int NI, int NT, int PH, int NR, int NC, JRange S, std::array<int, NR> row_offset,
+          std::array<std::array<int, NR * NC>, PH> slot>
+inline void conv_t_one_channel_forward_vector(float* out, std::ptrdiff_t phase_plane, const float* in,
+                                              std::ptrdiff_t in_stride, const float* w) {
+  static_assert(S.cols % float_lanes == 0 && NC <= float_lanes, "rows of whole vectors");
+  constexpr int V = S.cols / float_lanes;
+  for (int r = 0; r < S.rows; ++r) {
+    const int j0 = r * S.stride;
+    float_vector acc[PH][V];
+#pragma GCC unroll 16
+    for (int f = 0; f < PH; ++f)
+#pragma GCC unroll 16
+      for (int v = 0; v < V; ++v) acc[f][v] = float_vector{};
+    for (int i = 0; i < NI; ++i) {
+      const float* wi = w + i * NT;
+#pragma GCC unroll 4
+      for (int ro = 0; ro < NR; ++ro) {
+        const float* p = in + i * in_stride + j0 + row_offset[ro];
+        float_vector u[V + 1];
+#pragma GCC unroll 16
+        for (int v = 0; v <= V; ++v) u[v] = load_vector(p + v * float_lanes);
+        [&]<int... C>(std::integer_sequence<int, C...>) {
+          (
+              [&] {
+                constexpr int c = NC - 1 - C;  // descending
+                float_vector x[V];
+#pragma GCC unroll 16
+                for (int v = 0; v < V; ++v) x[v] = lane_shift<c>(u[v], u[v + 1]);
+#pragma GCC unroll 16
+                for (int f = 0; f < PH; ++f) {
+                  const int t = slot[f][ro * NC + c];
+                  if (t < 0) continue;
+                  const float_vector wv = broadcast(wi[f * NI * NT + t]);
+#pragma GCC unroll 16
+                  for (int v = 0; v < V; ++v) acc[f][v] += wv * x[v];
+                }
+              }(),
+              ...);
+        }(std::make_integer_sequence<int, NC>{});
+      }
+    }
+#pragma GCC unroll 16
+    for (int f = 0; f < PH; ++f)
+#pragma GCC unroll 16
+      for (int v = 0; v < V; ++v) store_vector(out + f * phase_plane + j0 + v * float_lanes, acc[f][v]);
   }
 }
 
