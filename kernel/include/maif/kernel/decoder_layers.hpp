@@ -43,7 +43,9 @@
 //              Sums run in a different order than the reference, so results agree to rounding.
 //              In the unpinned float builds, wide 4x4 stride-2 layers run Winograd F(2x2, 2x2)
 //              instead (winograd_conv_t.hpp, winograd_chosen below): 9 products per 2x2 tile of a
-//              phase instead of 16, again to rounding of the reference.
+//              phase instead of 16, again to rounding of the reference; and a layer with one output
+//              channel runs its forward's phases in one pass (ConvTPlan::fwd_one_channel,
+//              conv_t_one_channel_forward_vector): the same sums in the same order, the same bits.
 // Both run in the scalar T (float, double, or a fixed-point type: weights enter as T(w)); no heap.
 // With int16 rows the fast path computes exactly the layer whose weights are row_weights * row_scale
 // (the scale is a power of two, so scaling a product or a sum by it is exact): the same bits as the
