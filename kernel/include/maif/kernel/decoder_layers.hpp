@@ -290,9 +290,13 @@ struct ConvTPlan {
       }
     return n;
   }();
+  // (Its accumulators, one row of every phase in vectors of block_j / 2 floats, must fit half the
+  // registers: AVX-512's 16 for mvae128's and the paper's last layers; an AVX2 build keeps the
+  // per-phase GEMM there.)
   static constexpr bool fwd_one_channel = unpinned_build && G::co == 1 && phases > 1 && phases_alike &&
                                           one_channel_rows > 0 && fwd_range.rows > 1 &&
-                                          fwd_range.cols % (block_j / 2) == 0;
+                                          fwd_range.cols % (block_j / 2) == 0 &&
+                                          phases * (fwd_range.cols / (block_j / 2)) <= 2 * max_output_block;
   static constexpr int one_channel_row_count = one_channel_rows > 0 ? one_channel_rows : 1;
   static constexpr std::array<int, one_channel_row_count> one_channel_row_offset = [] {
     std::array<int, one_channel_row_count> out{};
