@@ -275,46 +275,42 @@ struct ConvTPlan {
       if (ph.rows != G::max_rows || ph.cols != G::max_cols) return false;
     return true;
   }();
-  static constexpr int one_channel_rows = [] {  // distinct row offsets (0 if the scheme does not apply)
-    std::array<int, phases * taps> rows{};
-    int n = 0;
+  // The distinct row offsets of the phases' shifts, descending (count 0 if the scheme does not apply).
+  struct RowOffsets {
+    std::array<int, phases * taps> row{};
+    int count = 0;
+  };
+  static constexpr RowOffsets one_channel_rows = [] {
+    RowOffsets out;
     for (const Phase& ph : plan)
       for (int t = 0; t < taps; ++t) {
-        if (ph.ky[t] < 0) return 0;
         const int row = ph.shift[t] / Wp * Wp, col = ph.shift[t] - row;
-        if (col >= one_channel_cols) return 0;
-        if (t > 0 && ph.shift[t] >= ph.shift[t - 1]) return 0;  // slots in descending shifts
+        // every slot used, columns within reach of the lane shifts, slots in descending shifts
+        if (ph.ky[t] < 0 || col >= one_channel_cols || (t > 0 && ph.shift[t] >= ph.shift[t - 1])) return RowOffsets{};
         bool found = false;
-        for (int k = 0; k < n; ++k) found = found || rows[k] == row;
-        if (!found) rows[n++] = row;
+        for (int k = 0; k < out.count; ++k) found = found || out.row[k] == row;
+        if (!found) out.row[out.count++] = row;
       }
-    return n;
+    for (int i = 0; i < out.count; ++i)
+      for (int k = i + 1; k < out.count; ++k)
+        if (out.row[k] > out.row[i]) {
+          const int tmp = out.row[i];
+          out.row[i] = out.row[k];
+          out.row[k] = tmp;
+        }
+    return out;
   }();
   // (Its accumulators, one row of every phase in vectors of block_j / 2 floats, must fit half the
   // registers: AVX-512's 16 for mvae128's and the paper's last layers; an AVX2 build keeps the
   // per-phase GEMM there.)
   static constexpr bool fwd_one_channel = unpinned_build && G::co == 1 && phases > 1 && phases_alike &&
-                                          one_channel_rows > 0 && fwd_range.rows > 1 &&
+                                          one_channel_rows.count > 0 && fwd_range.rows > 1 &&
                                           fwd_range.cols % (block_j / 2) == 0 &&
                                           phases * (fwd_range.cols / (block_j / 2)) <= 2 * max_output_block;
-  static constexpr int one_channel_row_count = one_channel_rows > 0 ? one_channel_rows : 1;
+  static constexpr int one_channel_row_count = one_channel_rows.count > 0 ? one_channel_rows.count : 1;
   static constexpr std::array<int, one_channel_row_count> one_channel_row_offset = [] {
     std::array<int, one_channel_row_count> out{};
-    int n = 0;
-    for (const Phase& ph : plan)
-      for (int t = 0; t < taps && one_channel_rows > 0; ++t) {
-        const int row = ph.shift[t] / Wp * Wp;
-        bool found = false;
-        for (int k = 0; k < n; ++k) found = found || out[k] == row;
-        if (!found && n < one_channel_row_count) out[n++] = row;
-      }
-    for (int a = 0; a < n; ++a)  // descending
-      for (int b = a + 1; b < n; ++b)
-        if (out[b] > out[a]) {
-          const int tmp = out[a];
-          out[a] = out[b];
-          out[b] = tmp;
-        }
+    for (int r = 0; r < one_channel_rows.count; ++r) out[r] = one_channel_rows.row[r];
     return out;
   }();
   static constexpr std::array<std::array<int, one_channel_row_count * one_channel_cols>, phases> one_channel_slot = [] {
@@ -519,7 +515,10 @@ void conv_t_forward_winograd(const T* padded, T* y, T* scratch) {
                                                                  std::array<int, 1>{0}, false);
         W::template transform_output<T>(m, mpoint, G::co, stage + px * G::co * W::stage_plane, W::stage_plane, G::iw);
       }
-      // Output (s a + py, s b + px) of phase (py, px) at phase row a = 2 m0 + r, column b.
+      // Output (s a + py, s b + px) of phase (py, px) at phase row a = 2 m0 + r, column b: bias,
+      // activation and the two column phases' interleave in one pass (activating the staged rows in
+      // place and then calling interleave() reads and writes them twice: 1 us more on the paper layer,
+      // 4 us on a tanh_relu one).
       for (int co = 0; co < G::co; ++co) {
         const T bias = T(L::bias[co]);
         for (int r = 0; r < 2 * W::chunk_rows; ++r) {

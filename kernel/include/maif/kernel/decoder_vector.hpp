@@ -107,6 +107,23 @@ inline float_vector lane_shift(float_vector lo, float_vector hi) {
   }
 }
 
+// The even and the odd lanes of the pair (lo, hi), in order: a row of 2 float_lanes values split into
+// its even and odd columns.
+template <int... I>
+inline float_vector even_lanes(float_vector lo, float_vector hi, std::integer_sequence<int, I...>) {
+  return __builtin_shufflevector(lo, hi, (2 * I)...);
+}
+inline float_vector even_lanes(float_vector lo, float_vector hi) {
+  return even_lanes(lo, hi, std::make_integer_sequence<int, float_lanes>{});
+}
+template <int... I>
+inline float_vector odd_lanes(float_vector lo, float_vector hi, std::integer_sequence<int, I...>) {
+  return __builtin_shufflevector(lo, hi, (2 * I + 1)...);
+}
+inline float_vector odd_lanes(float_vector lo, float_vector hi) {
+  return odd_lanes(lo, hi, std::make_integer_sequence<int, float_lanes>{});
+}
+
 // Half a vector register, for rows of half a vector's floats: two rows (RS apart) fill one vector.
 inline constexpr int half_lanes = float_lanes / 2;
 typedef float half_vector

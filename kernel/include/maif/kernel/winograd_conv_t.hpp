@@ -248,22 +248,6 @@ struct WinogradConvT {
     }
     return n;
   }
-  template <int... I>
-  static float_vector even_lanes(float_vector lo, float_vector hi, std::integer_sequence<int, I...> = {}) {
-    if constexpr (sizeof...(I) == 0) {
-      return even_lanes(lo, hi, std::make_integer_sequence<int, float_lanes>{});
-    } else {
-      return __builtin_shufflevector(lo, hi, (2 * I)...);
-    }
-  }
-  template <int... I>
-  static float_vector odd_lanes(float_vector lo, float_vector hi, std::integer_sequence<int, I...> = {}) {
-    if constexpr (sizeof...(I) == 0) {
-      return odd_lanes(lo, hi, std::make_integer_sequence<int, float_lanes>{});
-    } else {
-      return __builtin_shufflevector(lo, hi, (2 * I + 1)...);
-    }
-  }
 #endif
 
   // o = A^T M A of every tile of the chunk, for `channels` channels of m ([point][channel][chunk tile],
