@@ -54,6 +54,22 @@ std::int32_t to_q(double v, int fraction_bits, const char* what) {
   return static_cast<std::int32_t>(std::lround(scaled));
 }
 
+PixelRootTable pixel_root_table(const std::vector<float>& sigma_v) {
+  std::vector<double> root(sigma_v.size());
+  double largest = 0;
+  for (std::size_t p = 0; p < sigma_v.size(); ++p) {
+    if (!(sigma_v[p] >= 0 && sigma_v[p] <= 1)) throw std::runtime_error("--quantize: a pixel variance outside [0, 1]");
+    root[p] = std::sqrt(static_cast<double>(sigma_v[p]));
+    largest = std::max(largest, root[p]);
+  }
+  PixelRootTable t;
+  while (t.fraction_bits > 0 && std::lround(std::ldexp(largest, t.fraction_bits)) > 65535) --t.fraction_bits;
+  t.value.resize(root.size());
+  for (std::size_t p = 0; p < root.size(); ++p)
+    t.value[p] = static_cast<std::uint16_t>(std::lround(std::ldexp(root[p], t.fraction_bits)));
+  return t;
+}
+
 QuantizedLayer quantize_layer(const kernel::LayerDesc& d, const std::vector<float>& weight,
                               const std::vector<float>& bias, int bits) {
   if (d.activation != kernel::Activation::identity && d.activation != kernel::Activation::relu)

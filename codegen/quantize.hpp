@@ -44,4 +44,17 @@ QuantizedLayer quantize_layer(const kernel::LayerDesc& d, const std::vector<floa
 // round(v * 2^fraction_bits) into a signed 32-bit value (ties away from zero); throws when it does not fit.
 std::int32_t to_q(double v, int fraction_bits, const char* what);
 
+// The fixed-point kernel's pixel standard deviations sqrt(Sigma_v,p), one 16-bit word a pixel:
+//   value[p] = round(sqrt(Sigma_v,p) * 2^fraction_bits)  (sqrt in double, ties away from zero)
+// with the largest fraction_bits <= 30 at which the largest root still fits 16 bits unsigned, so the
+// table uses its whole range (mvae128: roots up to 0.415, 17 fraction bits, an LSB of 7.6e-6). The
+// kernel widens a word to its Q1.30 pixel weight by a left shift (exact). Half the flash of a Q1.30
+// table (mvae128: 32 KB instead of 64 KB), which the int8 mvae128 firmware needs to fit 0.7 MB.
+// Throws when a variance is outside [0, 1] (the intensities are in [0, 1]) or not finite.
+struct PixelRootTable {
+  int fraction_bits = 30;
+  std::vector<std::uint16_t> value;
+};
+PixelRootTable pixel_root_table(const std::vector<float>& sigma_v);
+
 }  // namespace maif::codegen

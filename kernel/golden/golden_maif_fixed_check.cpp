@@ -117,15 +117,30 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     if (timer && timer->now && timer->count < timer->capacity) timer->durations[timer->count++] = timer->now() - t0;
 
     const std::uint32_t fault = fixed_fault_word(out.status);
-    bool same = fault == want_fault && out.free_energy.raw() == want_energy.raw() &&
-                out.image_error.raw() == want_image_error.raw() && out.goal_image_error.raw() == want_goal_error.raw() &&
-                (out.visual_updated ? 1u : 0u) == want_visual;
-    for (std::size_t i = 0; i < 7; ++i)
-      same = same && out.torque[i].raw() == want_torque[i].raw() && out.mu[i].raw() == want_mu[i].raw() &&
-             out.mu_prime[i].raw() == want_mu_prime[i].raw();
-    if (!same) {
-      say(r, path, "step %lu: the replayed outputs differ from the recorded ones (torque[0] raw %ld recorded, %ld replayed)",
-          static_cast<unsigned long>(k), static_cast<long>(want_torque[0].raw()), static_cast<long>(out.torque[0].raw()));
+    // The first output that differs, named with both raw values (a message that quoted torque[0] alone
+    // read "-7386 recorded, -7386 replayed" when the free energy was what differed).
+    const char* differs = nullptr;
+    char which[32] = "";
+    long recorded = 0, replayed = 0;
+    const auto compare = [&](const char* name, int index, long want, long got) {
+      if (differs || want == got) return;
+      differs = name;
+      if (index >= 0) std::snprintf(which, sizeof which, "%s[%d]", name, index);
+      else std::snprintf(which, sizeof which, "%s", name);
+      recorded = want;
+      replayed = got;
+    };
+    compare("fault word", -1, static_cast<long>(want_fault), static_cast<long>(fault));
+    for (std::size_t i = 0; i < 7; ++i) compare("torque", int(i), want_torque[i].raw(), out.torque[i].raw());
+    compare("free_energy", -1, want_energy.raw(), out.free_energy.raw());
+    for (std::size_t i = 0; i < 7; ++i) compare("mu", int(i), want_mu[i].raw(), out.mu[i].raw());
+    for (std::size_t i = 0; i < 7; ++i) compare("mu_prime", int(i), want_mu_prime[i].raw(), out.mu_prime[i].raw());
+    compare("image_error", -1, want_image_error.raw(), out.image_error.raw());
+    compare("goal_image_error", -1, want_goal_error.raw(), out.goal_image_error.raw());
+    compare("visual_updated", -1, static_cast<long>(want_visual), out.visual_updated ? 1L : 0L);
+    if (differs) {
+      say(r, path, "step %lu: the replayed outputs differ from the recorded ones (%s raw %ld recorded, %ld replayed)",
+          static_cast<unsigned long>(k), which, recorded, replayed);
       return r;
     }
     fault_steps += (fault & MAIF_FAULT_MASK) ? 1u : 0u;

@@ -51,6 +51,49 @@ add_test(NAME m7_consumer_package
           -DTOOLCHAIN=${CMAKE_TOOLCHAIN_FILE} -DCODEGEN=${MAIF_CODEGEN_EXECUTABLE}
           -P ${PROJECT_SOURCE_DIR}/tests/consumer/run_consumer.cmake)
 
+# Firmware images of the fixed-point MAIF alone (m7_firmware_main.cpp: the controller, its model and
+# start-up, no measurement harness), for the flash a firmware needs, checked against the fixed-point
+# issue's bounds where they are met, and run under QEMU. The shipped mvae128 is generated once with
+# both integer widths (struct mvae128_fw: int16 decoders, mvae128_fw_q8: int8; --gc-sections keeps the
+# arrays an image reads). Compiled with -O2: at -O3 the kernel's code is 12 KB larger (inlining and
+# unrolling), which puts the int8 image over 0.7 MB (705,684 B), for 6 % fewer instructions in the worst
+# sliced period (README, "Footprint"); linked with newlib-nano.
+get_filename_component(maif_arm_bin ${CMAKE_CXX_COMPILER} DIRECTORY)
+find_program(MAIF_ARM_SIZE arm-none-eabi-size HINTS ${maif_arm_bin} REQUIRED)
+maif_generate_model(TARGET maif_m7_model_mvae128_fw NAME mvae128_fw WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors
+                    QUANTIZE int16,int8)
+function(maif_m7_firmware model header library)
+  cmake_parse_arguments(F "" "LIMIT" "" ${ARGN})
+  set(target maif_m7_firmware_${model})
+  add_executable(${target} m7_firmware_main.cpp ${PROJECT_SOURCE_DIR}/tests/mps2/startup.c)
+  target_link_libraries(${target} PRIVATE ${library} maif_warnings)
+  target_compile_definitions(${target} PRIVATE MAIF_FIRMWARE_MODEL=${model}
+                             MAIF_FIRMWARE_MODEL_HEADER="maif/model/${header}.hpp")
+  target_compile_options(${target} PRIVATE -O2)
+  target_link_options(${target} PRIVATE --specs=nano.specs --specs=rdimon.specs -nostartfiles
+                      -T${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${target}.map)
+  set_target_properties(${target} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${PROJECT_SOURCE_DIR}/tests/mps2/mps2.ld)
+  set(limit_arg "")
+  if(F_LIMIT)
+    set(limit_arg -DLIMIT=${F_LIMIT})
+  endif()
+  add_test(NAME m7_firmware_${model}_flash
+    COMMAND ${CMAKE_COMMAND} -DSIZE=${MAIF_ARM_SIZE} -DIMAGE=$<TARGET_FILE:${target}> -DNAME=${target} ${limit_arg}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_flash.cmake)
+  if(MAIF_QEMU_ARM)
+    add_test(NAME m7_firmware_${model}_qemu
+      COMMAND ${CMAKE_COMMAND} -DQEMU=${MAIF_QEMU_ARM} -DIMAGE=$<TARGET_FILE:${target}> -DMACHINE=mps2-an500
+              -DCPU=cortex-m7 "-DPASS=m7-firmware: .*PASS" -P ${PROJECT_SOURCE_DIR}/tests/mps2/run_qemu.cmake)
+  endif()
+endfunction()
+# The fixed-point issue's flash bounds: 0.7 MB (int8), met; 1.2 MB (int16): not met (the int16
+# decoders alone are 1.19 MB), so that image's flash is reported, not bounded.
+maif_m7_firmware(mvae128_fw_q8 mvae128_fw maif_m7_model_mvae128_fw LIMIT 700000)
+maif_m7_firmware(mvae128_fw mvae128_fw maif_m7_model_mvae128_fw)
+if(TARGET maif_model_fixture32_q16)
+  maif_m7_firmware(fixture32_q16 fixture32_q16 maif_model_fixture32_q16)
+endif()
+
 # Opt-in (-DMAIF_M7_MVAE128=ON, needs data/weights/mvae128.safetensors): the shipped mvae128 MAIF's
 # instructions per control period under QEMU, joint-only, unsliced and sliced (m7_mvae128_main.cpp); a
 # measurement, not in the CI's M7 stage (its cross-compile of the 2.6 MB of weights takes about a minute).

@@ -36,7 +36,7 @@ arm-none-eabi-nm -S -C --radix=d "$work/weights.o" | awk -v name="$name" '
   NF >= 4 { size = ($2 + 0); sym = $4;
     enc = sym ~ /::enc_/;
     if (enc) { encoders += size; next }
-    if (sym ~ /_q30$/) { q30 += size; next }
+    if (sym ~ /sigma_v_sqrt_u16$/) { roots += size; next }
     if (sym ~ /_q8::/ && sym ~ /::qweight$|::qbias$|::weight_shift$/) { q8 += size; next }
     if (sym ~ /::qweight$|::qbias$|::weight_shift$|::qforward|::qvjp/) { q += size; next }
     if (sym ~ /::forward_weights$|::vjp_weights$/) { packed += size; next }
@@ -49,9 +49,9 @@ arm-none-eabi-nm -S -C --radix=d "$work/weights.o" | awk -v name="$name" '
       name, fc/1024, convt/1024, packed/1024, sigma/1024, encoders/1024, other/1024
     if (rows > 0)
       printf "%s FC int16 rows (KB, read by the fast path in place of those FC layers float weights): %.1f\n", name, rows/1024
-    if (q + q30 > 0)
-      printf "%s integer path arrays (KB): int16 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q/1024, q30/1024, (q + q30)/1024
+    if (q + roots > 0)
+      printf "%s integer path arrays (KB): int16 decoders %.1f + 16-bit pixel root table %.1f = %.1f\n", name, q/1024, roots/1024, (q + roots)/1024
     if (q8 > 0)
-      printf "%s_q8 integer path arrays (KB): int8 decoders %.1f + Q1.30 pixel tables %.1f = %.1f\n", name, q8/1024, q30/1024, (q8 + q30)/1024 }'
+      printf "%s_q8 integer path arrays (KB): int8 decoders %.1f + 16-bit pixel root table %.1f = %.1f\n", name, q8/1024, roots/1024, (q8 + roots)/1024 }'
 arm-none-eabi-size "$work/kernel.o" | awk -v name="$name" 'NR == 2 { printf "%s float MAIF kernel code (C interface, fast path + sliced + encoders): text %.1f KB, data %d B, bss %d B\n", name, $1/1024, $2, $3 }'
 arm-none-eabi-nm -S --radix=d "$work/ram.o" | awk -v name="$name" '$4 ~ /maif_ram_/ { printf "%s RAM %s: %d B (%.1f KB)\n", name, substr($4, 10), ($2 + 0), ($2 + 0)/1024 }'

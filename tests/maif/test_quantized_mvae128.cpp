@@ -2,6 +2,8 @@
 // int16,int8) against its float weights: every layer within its quantisation bound, the integer adjoint
 // identity, and the end-to-end error printed (test_quantized_decoder.cpp states the bounds); the fast
 // path against the reference.
+#include <algorithm>
+#include <cmath>
 #include <type_traits>
 
 #include "maif/kernel/maif_fixed.hpp"
@@ -46,10 +48,25 @@ TEST_CASE("mvae128_q8 shares mvae128's float arrays and carries int8 weights") {
   using M = maif::model::mvae128;
   CHECK(M8::dec_v_0::weight == M::dec_v_0::weight);
   CHECK(M8::dec_v_1::forward_weights == M::dec_v_1::forward_weights);
-  CHECK(M8::sigma_v_sqrt_q30 == M::sigma_v_sqrt_q30);
+  CHECK(M8::sigma_v_sqrt_u16 == M::sigma_v_sqrt_u16);
   CHECK(std::is_same_v<std::remove_cvref_t<decltype(M8::dec_v_0::qweight[0])>, std::int8_t>);
   CHECK(std::is_same_v<std::remove_cvref_t<decltype(M::dec_v_0::qweight[0])>, std::int16_t>);
   CHECK(static_cast<const void*>(M8::dec_q_0::qweight) != static_cast<const void*>(M::dec_q_0::qweight));
+}
+
+TEST_CASE("the fixed-point pixel roots of mvae128: 16-bit words within half an LSB of sqrt(Sigma_v), the whole range used") {
+  using M = maif::model::mvae128;
+  constexpr int f = M::sigma_v_sqrt_fraction_bits;
+  CHECK(f == 17);  // the largest root, 0.415, is 54,394 LSB; one bit more would not fit 16 bits
+  std::uint16_t largest = 0;
+  double worst = 0;
+  for (std::size_t p = 0; p < M::image_size; ++p) {
+    const double exact = std::ldexp(std::sqrt(static_cast<double>(M::sigma_v[p])), f);
+    worst = std::max(worst, std::fabs(static_cast<double>(M::sigma_v_sqrt_u16[p]) - exact));
+    largest = std::max(largest, M::sigma_v_sqrt_u16[p]);
+  }
+  CHECK(worst <= 0.5);
+  CHECK(largest >= 32768);  // at f + 1 the largest would need 17 bits
 }
 
 TEST_CASE("int8 decoders of the shipped mvae128: every layer within its quantisation bound, adjoint in integers") {

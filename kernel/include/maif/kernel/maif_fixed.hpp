@@ -13,8 +13,8 @@
 //                                   image   c_v = w^ e, w^ = w_p c <= 1           then k_v / c
 //                                 with c = visual_mask_scale (std mask: w^ = sqrt(Sigma_v,p)) or
 //                                 var_v_min (inverse variance: w^ = var_v_min / max(Sigma_v,p, var_v_min)),
-//                                 w^ in Q1.30 from the model's sigma_v_sqrt_q30 (squared for the
-//                                 inverse variance)
+//                                 w^ in Q1.30, widened by a shift from the model's 16-bit table of
+//                                 sqrt(Sigma_v,p) (sigma_v_sqrt_u16; squared for the inverse variance)
 //   z step gains                  dt z_rate k_q and dt z_rate k_v / c, StepConstant<T> (Q4.27),
 //                                 formed once at construction
 //   beliefs mu', mu'', action u   IntegratorScalar<T>, as PAIF's (paif.hpp); dt k_a, dt k_mu P_mu'
@@ -33,8 +33,10 @@
 // An overflow anywhere (a decoder sum, a Q-format operation) is the overflow marker, which the
 // safety stage reads as non-finite: the step is not committed and the last safe torque is held.
 #include <array>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "maif/kernel/fixed_point.hpp"
 #include "maif/kernel/joint_limits.hpp"
@@ -49,9 +51,10 @@ namespace maif::kernel {
 template <class M>
 concept QuantizedMaifModel = MaifModel<M> && QuantizedDecoderLayers<typename M::visual_decoder> &&
                              QuantizedDecoderLayers<typename M::proprio_decoder> && requires {
-  { M::sigma_v_sqrt_q30[0] } -> std::convertible_to<std::int32_t>;
+  requires std::same_as<std::remove_cvref_t<decltype(M::sigma_v_sqrt_u16[0])>, std::uint16_t>;
   requires M::pixel_fraction_bits == 30;
-  requires model_detail::extent_of(M::sigma_v_sqrt_q30) == M::image_size;
+  requires M::sigma_v_sqrt_fraction_bits >= 0 && M::sigma_v_sqrt_fraction_bits <= M::pixel_fraction_bits;
+  requires model_detail::extent_of(M::sigma_v_sqrt_u16) == M::image_size;
 };
 
 namespace maif_fixed_detail {
@@ -263,11 +266,18 @@ class Maif<Fixed<S, F>, Model, Path> {
     return q_mean_[j] + q_std_[j] * T::from_raw(ws.proprio.output()[j]);
   }
 
+  // sqrt(Sigma_v,p) in Q1.30: the model's 16-bit word shifted into place, exactly (a root <= 1 is at
+  // most 2^30 + 2^14 raw, within int32).
+  static PixelWeight pixel_root(std::size_t p) {
+    constexpr int widen = Model::pixel_fraction_bits - Model::sigma_v_sqrt_fraction_bits;
+    return PixelWeight::from_raw(static_cast<std::int32_t>(static_cast<std::int32_t>(Model::sigma_v_sqrt_u16[p]) << widen));
+  }
+
   // w^_p = w_p c in Q1.30 (the header comment).
   PixelWeight pixel_weight(std::size_t p) const {
-    if (parameters_.pixel_weighting == PixelWeighting::std_mask) return PixelWeight::from_raw(Model::sigma_v_sqrt_q30[p]);
-    // Sigma_v,p as the square of its Q1.30 root (rounded once): the model keeps one table, not two.
-    const PixelWeight root = PixelWeight::from_raw(Model::sigma_v_sqrt_q30[p]);
+    if (parameters_.pixel_weighting == PixelWeighting::std_mask) return pixel_root(p);
+    // Sigma_v,p as the square of its root (rounded once): the model keeps one table, not two.
+    const PixelWeight root = pixel_root(p);
     const PixelWeight var = root * root;
     return var_v_min_ / (var > var_v_min_ ? var : var_v_min_);
   }

@@ -30,8 +30,10 @@
 //   latent z (the decoders' input)              |z| < ~10               Q7.24   IntegratorScalar 6.0e-8
 //   decoder cotangents (VJP), gains factored    |c| < ~10 (joints),     Q7.24   DecoderCotangent 6.0e-8
 //     out: q_std P_q e, w^ e                    <= 2 (pixels)
-//   pixel weights w^ = sqrt(Sigma_v) or         [0, 1]                  Q1.30   (model data)     9.3e-10
-//     var_v_min / max(Sigma_v, var_v_min)
+//   pixel weights w^ = sqrt(Sigma_v) or         [0, 1]                  Q1.30   PixelWeight      9.3e-10
+//     var_v_min / max(Sigma_v, var_v_min)       (the model stores sqrt(Sigma_v) as 16-bit words with
+//                                               as many fraction bits as its largest root allows:
+//                                               mvae128 17, LSB 7.6e-6; widened by a shift)
 //   k_v (1e-4 tuned), var_v_min, dt, z gains    |x| < 16                Q4.27   StepConstant     7.5e-9
 //     dt z_rate k_q, dt z_rate k_v / c
 // Why: z integrates dt z_rate zdot and must not freeze short of the belief's target (as the PAIF

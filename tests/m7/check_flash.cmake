@@ -1,0 +1,21 @@
+# The flash and RAM of a linked image (arm-none-eabi-size): flash = .text + .data (a part keeps the
+# initial values of .data in flash too), RAM = .data + .bss. With LIMIT, the flash must not exceed it.
+#   cmake -DSIZE=arm-none-eabi-size -DIMAGE=file.elf -DNAME=label [-DLIMIT=bytes] -P check_flash.cmake
+execute_process(COMMAND ${SIZE} ${IMAGE} OUTPUT_VARIABLE out RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${NAME}: ${SIZE} ${IMAGE} failed")
+endif()
+string(REGEX MATCH "\n[ \t]*([0-9]+)[ \t]+([0-9]+)[ \t]+([0-9]+)" row "${out}")
+if(NOT row)
+  message(FATAL_ERROR "${NAME}: no size row in: ${out}")
+endif()
+math(EXPR flash "${CMAKE_MATCH_1} + ${CMAKE_MATCH_2}")
+math(EXPR ram "${CMAKE_MATCH_2} + ${CMAKE_MATCH_3}")
+set(line "${NAME}: flash ${flash} B (text ${CMAKE_MATCH_1} + data ${CMAKE_MATCH_2}), RAM ${ram} B (data + bss)")
+if(DEFINED LIMIT)
+  if(flash GREATER LIMIT)
+    message(FATAL_ERROR "${line}: over its ${LIMIT} B bound")
+  endif()
+  string(APPEND line ", within its ${LIMIT} B bound")
+endif()
+message("${line}")
