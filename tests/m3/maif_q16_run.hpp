@@ -26,7 +26,7 @@ using FixedMaif = kernel::Maif<Q, Model>;
 inline constexpr int kMaifQ16Steps = 60;
 inline constexpr std::uint64_t kMaifQ16Hash = 0xfaf11451e3f7bbc8ULL;
 inline constexpr int kMaifQ16Slices = 10;
-inline constexpr std::uint64_t kMaifQ16SlicedHash = 0x29165679b8536fbaULL;
+inline constexpr std::uint64_t kMaifQ16SlicedHash = 0xdccad9cacc270faaULL;
 
 constexpr kernel::MaifParameters<Q, Model> maif_q16_parameters(int slices = 1, int period = 10) {
   kernel::MaifParameters<Q, Model> p;

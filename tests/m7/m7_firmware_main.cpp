@@ -40,13 +40,18 @@ void say(const char* text) {
   (void)write(1, text, n);
 }
 
-}  // namespace
-
-int main() {
+// The tuned parameters in the fixed-point formats, formed at compile time: read-only data, and no
+// float conversion code in the image.
+constexpr k::MaifParameters<Q, Model> parameters = [] {
   k::MaifParameters<float, Model> tuned = k::tuned_parameters<float, Model>(k::MaifTuning<float>{}, 0.001f);
   tuned.visual_period = camera_period;
   tuned.visual_slices = camera_period;
-  const k::MaifParameters<Q, Model> parameters = k::fixed_parameters<Q>(tuned);
+  return k::fixed_parameters<Q>(tuned);
+}();
+
+}  // namespace
+
+int main() {
   if (k::fixed_parameters_error(parameters)) {
     say("m7-firmware: the parameters are refused: FAIL\n");
     return 1;

@@ -383,8 +383,10 @@ TEST_CASE("fixed point: the sliced image dz equals the unsliced step's bit for b
 
 TEST_CASE("fixed point: each slice's work is at most ceil(total / S) plus one unit; the slices add up") {
   using K = Maif<Q15_16, QModel>;
-  static_assert(K::sliced_visual_work_total() == Maif<float, Model>::sliced_visual_work_total(),
-                "the same units and work counts as the float sequence");
+  using F = Maif<float, Model>;
+  static_assert(K::sliced_visual_work_total() - K::sliced_pixel_work * static_cast<std::uint32_t>(kPixels) ==
+                    F::sliced_visual_work_total() - F::sliced_pixel_work * static_cast<std::uint32_t>(kPixels),
+                "the same units and multiply-add counts as the float sequence (a pixel weighs more)");
   const std::uint32_t total = K::sliced_visual_work_total(), unit = K::sliced_visual_work_max_unit();
   for (int s : {2, 10, 50, 100}) {
     CAPTURE(s);

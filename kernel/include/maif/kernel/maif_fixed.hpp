@@ -84,10 +84,11 @@ const char* fixed_parameters_error(const MaifParameters<Fixed<S, F>, Model>& p) 
 }
 
 // A float parameter set in the fixed-point formats (host side: float conversions, each rounded to
-// nearest once; never called by the fixed-point step).
+// nearest once; never called by the fixed-point step; constexpr, so that a firmware can bake its
+// parameters into read-only data, with no float code linked for them).
 template <class Q, MaifModel Model>
   requires is_fixed_v<Q>
-MaifParameters<Q, Model> fixed_parameters(const MaifParameters<float, Model>& f) {
+constexpr MaifParameters<Q, Model> fixed_parameters(const MaifParameters<float, Model>& f) {
   MaifParameters<Q, Model> p;
   using C = StepConstant<Q>;
   p.k_q = Q(f.k_q);
@@ -138,8 +139,12 @@ class Maif<Fixed<S, F>, Model, Path> {
   static_assert(DecoderShape<typename Model::proprio_decoder>::input_size == latent_size, "latent size");
   static_assert(image_size <= 32767, "image_size must be a T for the mean image error");
 
-  // The sliced visual pathway's work units, as the float MAIF counts them (maif.hpp).
-  static constexpr std::uint32_t sliced_pixel_work = 4;
+  // The sliced visual pathway's work units, as the float MAIF counts them (maif.hpp), except that a
+  // pixel weighs 24 multiply-adds (4 in float): on the Cortex-M7 under QEMU the integer pixel stage
+  // takes about 90 instructions a pixel against 3-4 a multiply-add of the sliced units, and weighed 4
+  // it fell into one slice, the worst period by far (mvae128 sliced over 100: 2.84 M instructions
+  // against 1.53 M weighed 24; 16 gave 2.00 M, 32 1.53 M).
+  static constexpr std::uint32_t sliced_pixel_work = 24;
   using SlicedPlan = SlicedDecoderPlan<typename Model::visual_decoder, sliced_pixel_work>;
   static constexpr std::uint32_t sliced_visual_work_total() { return SlicedPlan::total_work; }
   static constexpr std::uint32_t sliced_visual_work_max_unit() { return SlicedPlan::max_unit_work; }

@@ -118,7 +118,7 @@ struct MaifTuning {
 
 // MaifParameters with a tuning applied (every joint the same value), at control period dt.
 template <class T, MaifModel Model>
-MaifParameters<T, Model> tuned_parameters(const MaifTuning<T>& tuning, T dt) {
+constexpr MaifParameters<T, Model> tuned_parameters(const MaifTuning<T>& tuning, T dt) {
   MaifParameters<T, Model> p;
   p.dt = dt;
   p.k_q = tuning.k_q;

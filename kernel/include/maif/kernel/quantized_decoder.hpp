@@ -71,6 +71,9 @@ struct QuantizedDecoderWorkspace {
   std::array<std::int32_t, Schedule::buffer_size[0]> buffer0{};
   std::array<std::int32_t, Schedule::buffer_size[1]> buffer1{};
   std::array<std::uint32_t, Schedule::bits_offset[Shape::count] + 1> relu_bits{};  // y > 0 per ReLU output
+  // The sliced sequence's fully connected VJP stage in flight found every cotangent times its channel's
+  // alignment within 32 bits and wrote those products over the cotangents (quantized_sliced_decoder.hpp).
+  std::uint32_t fc_cotangents_aligned = 0;
 
   std::int32_t* buffer(std::size_t b) { return b == 0 ? buffer0.data() : buffer1.data(); }
   const std::int32_t* buffer(std::size_t b) const { return b == 0 ? buffer0.data() : buffer1.data(); }

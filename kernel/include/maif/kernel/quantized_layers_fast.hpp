@@ -11,7 +11,8 @@
 //   FC VJP           the reference reads weights with a stride of `in` (a column); here the outer loop is
 //                    the output, the inner loop a contiguous weight row added into `in` 64-bit sums, and
 //                    outputs whose cotangent is 0 (ReLU's dead units) are skipped. The per-channel
-//                    alignment 2^(S - s_o) is applied to each product as a shift, which is exact.
+//                    alignment 2^(S - s_o) is folded into the row's cotangent once (exact), and rows
+//                    whose aligned cotangent fits 32 bits are added two at a time.
 //   conv_t forward   per output row, one 64-bit sum per output pixel, kept per output phase (ox mod s),
 //                    so that each (input channel, tap) adds one contiguous input row times one weight:
 //                    output ox = s ix - p + kx is phase (kx - p) mod s, slot ix + (kx - p - phase) / s.
@@ -123,13 +124,42 @@ bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int3
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
     std::array<Wide, in> acc{};
+    // Row o adds w[o][i] d_o 2^(S - s_o) to sum i. The factor t_o = d_o 2^(S - s_o) is formed once per
+    // row (exact; the codegen's shift spread keeps it and the sums within 64 bits), and where it fits
+    // 32 bits (the usual case: cotangents are small) two rows share one pass over the sums with 32 x 32
+    // -> 64-bit products (SMLAL on a Cortex-M: 16 instructions a product with the shift in the loop, 5
+    // with the rows paired). Integer sums do not depend on their order: the same bits.
+    const auto wide_row = [&acc](std::size_t o, Wide t) {
+      const auto* w = &L::qweight[o * in];
+      for (std::size_t i = 0; i < in; ++i) acc[i] += Wide(w[i]) * t;
+    };
+    const auto narrow_row = [&acc](std::size_t o, std::int32_t t) {
+      const auto* w = &L::qweight[o * in];
+      for (std::size_t i = 0; i < in; ++i) acc[i] += Wide(std::int32_t(w[i])) * Wide(t);
+    };
+    const auto narrow_rows = [&acc](std::size_t o0, std::int32_t t0, std::size_t o1, std::int32_t t1) {
+      const auto* w0 = &L::qweight[o0 * in];
+      const auto* w1 = &L::qweight[o1 * in];
+      for (std::size_t i = 0; i < in; ++i)
+        acc[i] += Wide(std::int32_t(w0[i])) * Wide(t0) + Wide(std::int32_t(w1[i])) * Wide(t1);
+    };
+    std::size_t pending = out;  // a row whose factor fits 32 bits, waiting for a second one
+    std::int32_t pending_t = 0;
     for (std::size_t o = 0; o < out; ++o) {
       const Wide d = dy[o];
       if (d == 0) continue;
-      const int align = total - L::weight_shift[o];
-      const auto* w = &L::qweight[o * in];
-      for (std::size_t i = 0; i < in; ++i) acc[i] += (Wide(w[i]) * d) << align;
+      const Wide t = d * (Wide(1) << (total - L::weight_shift[o]));
+      if (t < Wide(INT32_MIN) || t > Wide(INT32_MAX)) {
+        wide_row(o, t);
+      } else if (pending == out) {
+        pending = o;
+        pending_t = std::int32_t(t);
+      } else {
+        narrow_rows(pending, pending_t, o, std::int32_t(t));
+        pending = out;
+      }
     }
+    if (pending != out) narrow_row(pending, pending_t);
     for (std::size_t i = 0; i < in; ++i) store_cotangent<Prev>(dx[i], requantize(acc[i], total, ok));
   } else {
     constexpr int ci_n = L::desc.in.c, ih = L::desc.in.h, iw = L::desc.in.w;

@@ -54,20 +54,38 @@ std::uint32_t forward_unit(const std::int32_t* x, std::int32_t* y, std::uint32_t
     const Wide bias = aligned_bias<L, FI>(static_cast<std::size_t>(co));
     const int shift = L::weight_shift[co] + FI - FO;
     std::int32_t* y_row = y + (static_cast<std::size_t>(co) * G::oh + oy) * G::ow;
-    for (int ox = 0; ox < G::ow; ++ox) {
+    constexpr std::size_t w_stride = static_cast<std::size_t>(G::co) * G::k * G::k;  // next input channel
+    constexpr std::size_t x_stride = static_cast<std::size_t>(G::ih) * G::iw;
+    // Output columns ox and ox + s (the same phase) read the same taps one input column apart, so a
+    // pair shares each weight load: about 4 instructions a product on a Cortex-M instead of 7.
+    const auto sums = [&]<int Width>(int ox, Wide* acc) {
       const auto& cols = C::forward_cols[ox];
-      Wide acc = bias;
       for (int a = 0; a < rows.count; ++a)
         for (int j = 0; j < cols.count; ++j) {
           const std::int32_t* xv = x + static_cast<std::size_t>(rows.at[a]) * G::iw + cols.at[j];
           const auto* w = &L::qweight[conv_t_weight_index(L::desc, 0, co, rows.tap[a], cols.tap[j])];
-          constexpr std::size_t w_stride = static_cast<std::size_t>(G::co) * G::k * G::k;  // next input channel
-          constexpr std::size_t x_stride = static_cast<std::size_t>(G::ih) * G::iw;
-          for (int ci = 0; ci < G::ci; ++ci)
-            acc += Wide(w[static_cast<std::size_t>(ci) * w_stride]) * xv[static_cast<std::size_t>(ci) * x_stride];
+          for (int ci = 0; ci < G::ci; ++ci) {
+            const Wide wv = Wide(std::int32_t(w[static_cast<std::size_t>(ci) * w_stride]));
+            const std::int32_t* xc = xv + static_cast<std::size_t>(ci) * x_stride;
+            acc[0] += wv * Wide(xc[0]);
+            if constexpr (Width == 2) acc[1] += wv * Wide(xc[1]);
+          }
         }
-      y_row[ox] = activate<A>(requantize(acc, shift, ok));
-    }
+    };
+    for (int px = 0; px < G::s; ++px)
+      for (int ox = px; ox < G::ow;) {
+        Wide acc[2] = {bias, bias};
+        if (C::forward_pair[static_cast<std::size_t>(ox)]) {
+          sums.template operator()<2>(ox, acc);
+          y_row[ox] = activate<A>(requantize(acc[0], shift, ok));
+          y_row[ox + G::s] = activate<A>(requantize(acc[1], shift, ok));
+          ox += 2 * G::s;
+        } else {
+          sums.template operator()<1>(ox, acc);
+          y_row[ox] = activate<A>(requantize(acc[0], shift, ok));
+          ox += G::s;
+        }
+      }
     return static_cast<std::uint32_t>(G::ci * rows.count * C::tap_sum(C::forward_cols));
   }
 }
@@ -76,43 +94,99 @@ std::uint32_t forward_unit(const std::int32_t* x, std::int32_t* y, std::uint32_t
 // (fully connected) or one input channel row (transposed convolution), each mapped through post(index,
 // value) (the previous layer's act' from its bits, or nothing); returns its work. d carries act' of L.
 template <class L, class Post>
-std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e, bool& ok, Post&& post) {
+std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e, bool& ok, Post&& post, bool aligned) {
   using namespace quantized_detail;
   using S = Scales<L>;
   constexpr int total = S::max_shift;
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
     constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
-    // Each product aligned by a shift (2^(S - s_o), exact): a 32 x 32 -> 64-bit multiply per term, not a
-    // 64 x 64 one.
+    // aligned: d holds d_o 2^(S - s_o) (align_fc_cotangents), so each term is one 32 x 32 -> 64-bit
+    // multiply-add (SMLAL on a Cortex-M); otherwise each product is aligned by a shift (exact). Dead
+    // outputs (a cotangent of 0, ReLU's) are skipped.
     Wide acc = 0;
-    for (std::size_t o = 0; o < out; ++o) acc += (Wide(L::qweight[o * in + e]) * d[o]) << (total - L::weight_shift[o]);
+    const auto* w = &L::qweight[e];
+    if (aligned) {
+      for (std::size_t o = 0; o < out; ++o, w += in)
+        if (const std::int32_t t = d[o]; t != 0) acc += Wide(std::int32_t(*w)) * Wide(t);
+    } else {
+      for (std::size_t o = 0; o < out; ++o, w += in)
+        if (d[o] != 0) acc += (Wide(*w) * d[o]) << (total - L::weight_shift[o]);
+    }
     dx[e] = post(std::size_t{e}, requantize(acc, total, ok));
     return static_cast<std::uint32_t>(out);
   } else {
+    (void)aligned;  // a fully connected layer's option
     using C = sliced_detail::ConvTGather<L>;
     using G = typename C::G;
     const int ci = static_cast<int>(e / static_cast<std::uint32_t>(G::ih));
     const int iy = static_cast<int>(e - static_cast<std::uint32_t>(ci) * G::ih);
     const auto& rows = C::vjp_rows[iy];
     const std::size_t row_start = (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
-    for (int ix = 0; ix < G::iw; ++ix) {
+    // Input columns ix and ix + 1 meet the same taps s output columns apart: a pair shares each weight.
+    // Interior columns are paired; an interior column (C::vjp_lo <= ix < C::vjp_hi) meets every kx, at output columns s ix - p + kx:
+    // a fixed, unrolled pattern of contiguous weights and cotangents, where a border column walks its
+    // tap list (on a Cortex-M, 2.5 instructions a product against 8).
+    const auto sums = [&]<int Width, bool Interior>(int ix, Wide* acc) {
       const auto& cols = C::vjp_cols[ix];
-      Wide acc = 0;
       for (int co = 0; co < G::co; ++co) {
         // The channel's terms summed first, then aligned once by its shift 2^(S - s_co) (exact).
-        Wide part = 0;
+        Wide part[2] = {0, 0};
         for (int a = 0; a < rows.count; ++a) {
           const std::int32_t* d_row = d + (static_cast<std::size_t>(co) * G::oh + rows.at[a]) * G::ow;
           const auto* w = &L::qweight[conv_t_weight_index(L::desc, ci, co, rows.tap[a], 0)];
-          for (int j = 0; j < cols.count; ++j) part += Wide(w[cols.tap[j]]) * d_row[cols.at[j]];
+          if constexpr (Interior) {
+            const std::int32_t* dv = d_row + (ix * G::s - G::p);
+            [&]<int... K>(std::integer_sequence<int, K...>) {
+              ((part[0] += Wide(std::int32_t(w[K])) * Wide(dv[K])), ...);
+              if constexpr (Width == 2) ((part[1] += Wide(std::int32_t(w[K])) * Wide(dv[K + G::s])), ...);
+            }(std::make_integer_sequence<int, G::k>{});
+          } else {
+            for (int j = 0; j < cols.count; ++j) {
+              const Wide wv = Wide(std::int32_t(w[cols.tap[j]]));
+              const std::int32_t* dv = d_row + cols.at[j];
+              part[0] += wv * Wide(dv[0]);
+              if constexpr (Width == 2) part[1] += wv * Wide(dv[G::s]);
+            }
+          }
         }
-        acc += part << (total - L::weight_shift[co]);
+        const int align = total - L::weight_shift[co];
+        acc[0] += part[0] << align;
+        if constexpr (Width == 2) acc[1] += part[1] << align;
       }
-      dx[row_start + static_cast<std::size_t>(ix)] =
-          post(row_start + static_cast<std::size_t>(ix), requantize(acc, total, ok));
+    };
+    for (int ix = 0; ix < G::iw;) {
+      Wide acc[2] = {0, 0};
+      const std::size_t at = row_start + static_cast<std::size_t>(ix);
+      const bool interior = ix >= C::vjp_lo && ix + 1 < C::vjp_hi;  // ix and ix + 1 both interior
+      if (interior) {
+        sums.template operator()<2, true>(ix, acc);
+      } else {  // the few border columns one at a time (pairing them too costs flash, not time)
+        sums.template operator()<1, false>(ix, acc);
+        dx[at] = post(at, requantize(acc[0], total, ok));
+        ix += 1;
+        continue;
+      }
+      dx[at] = post(at, requantize(acc[0], total, ok));
+      dx[at + 1] = post(at + 1, requantize(acc[1], total, ok));
+      ix += 2;
     }
     return static_cast<std::uint32_t>(G::co * rows.count * C::tap_sum(C::vjp_cols));
   }
+}
+
+// Before the first unit of a fully connected layer's VJP stage: d_o 2^(S - s_o) written over every
+// cotangent d_o when all of them fit 32 bits (true returned), else d left as it is (false). The stage
+// is the last reader of d (the schedule's buffer reuse), and the sums are the same exact integers.
+template <class L>
+bool align_fc_cotangents(std::int32_t* d) {
+  constexpr int total = quantized_detail::Scales<L>::max_shift;
+  constexpr std::size_t out = L::desc.out.size();
+  for (std::size_t o = 0; o < out; ++o) {
+    const Wide t = Wide(d[o]) * (Wide(1) << (total - L::weight_shift[o]));
+    if (t < Wide(INT32_MIN) || t > Wide(INT32_MAX)) return false;
+  }
+  for (std::size_t o = 0; o < out; ++o) d[o] = std::int32_t(Wide(d[o]) * (Wide(1) << (total - L::weight_shift[o])));
+  return true;
 }
 
 }  // namespace quantized_sliced_detail
@@ -155,7 +229,7 @@ bool run_quantized_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t tar
   };
   const auto vjp = [&]<std::size_t I>(std::uint32_t e) {
     using Layer = typename Shape::template layer<I>;
-    const std::int32_t* d = ws.buffer(Schedule::buffer_of(I));
+    std::int32_t* d = ws.buffer(Schedule::buffer_of(I));
     std::int32_t* dx = I == 0 ? dz : ws.buffer(Schedule::buffer_of(I > 0 ? I - 1 : 0));
     const auto post = [&ws](std::size_t index, std::int32_t r) {
       if constexpr (I > 0 && Schedule::template relu<(I > 0 ? I - 1 : 0)>) {
@@ -166,7 +240,10 @@ bool run_quantized_sliced_decoder(SlicedDecoderCursor& cursor, std::uint32_t tar
         return r;
       }
     };
-    return quantized_sliced_detail::vjp_unit<Layer>(d, dx, e, ok, post);
+    if constexpr (Layer::desc.kind == LayerKind::fully_connected) {
+      if (e == 0) ws.fc_cotangents_aligned = quantized_sliced_detail::align_fc_cotangents<Layer>(d) ? 1u : 0u;
+    }
+    return quantized_sliced_detail::vjp_unit<Layer>(d, dx, e, ok, post, ws.fc_cotangents_aligned != 0);
   };
   return run_sliced_stages<Layers, PixelWork>(cursor, target, to_end, forward, pixel_unit, vjp);
 }
