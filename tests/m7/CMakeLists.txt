@@ -55,9 +55,10 @@ add_test(NAME m7_consumer_package
 # start-up, no measurement harness), for the flash a firmware needs, checked against the fixed-point
 # issue's bounds where they are met, and run under QEMU. The shipped mvae128 is generated once with
 # both integer widths (struct mvae128_fw: int16 decoders, mvae128_fw_q8: int8; --gc-sections keeps the
-# arrays an image reads). Compiled with -O2: at -O3 the kernel's code is 12 KB larger (inlining and
-# unrolling), which puts the int8 image over 0.7 MB (705,684 B), for 6 % fewer instructions in the worst
-# sliced period (README, "Footprint"); linked with newlib-nano.
+# arrays an image reads). Compiled with -O2: at -O3 the kernel's code is 13 KB larger (inlining and
+# unrolling), which puts the int8 image over 0.7 MB (707,924 B) for 4 % fewer instructions in the worst
+# period sliced over 100; -Os saves 14 KB and costs 1.7x the instructions there (README, "Footprint").
+# Linked with newlib-nano.
 get_filename_component(maif_arm_bin ${CMAKE_CXX_COMPILER} DIRECTORY)
 find_program(MAIF_ARM_SIZE arm-none-eabi-size HINTS ${maif_arm_bin} REQUIRED)
 maif_generate_model(TARGET maif_m7_model_mvae128_fw NAME mvae128_fw WEIGHTS ${MAIF_DATA_DIR}/weights/mvae128.safetensors
