@@ -56,7 +56,7 @@ add_test(NAME m7_consumer_package
 # issue's bounds where they are met, and run under QEMU. The shipped mvae128 is generated once with
 # both integer widths (struct mvae128_fw: int16 decoders, mvae128_fw_q8: int8; --gc-sections keeps the
 # arrays an image reads). Compiled with -O2: at -O3 the kernel's code is 13 KB larger (inlining and
-# unrolling), which puts the int8 image over 0.7 MB (707,924 B) for 4 % fewer instructions in the worst
+# unrolling), which puts the int8 image over 0.7 MB (709,972 B) for 4 % fewer instructions in the worst
 # period sliced over 100; -Os saves 14 KB and costs 1.7x the instructions there (README, "Footprint").
 # Linked with newlib-nano.
 get_filename_component(maif_arm_bin ${CMAKE_CXX_COMPILER} DIRECTORY)

@@ -7,7 +7,7 @@
 // quantised model we generate, with ordinary and overflowing inputs).
 //
 // What is reordered, and why:
-//   FC forward       the reference's row-dot-product loop is already contiguous: reused as is.
+//   FC forward       the reference's contiguous row dot products, two rows per pass over the input.
 //   FC VJP           the reference reads weights with a stride of `in` (a column); here the outer loop is
 //                    the output, the inner loop a contiguous weight row added into `in` 64-bit sums, and
 //                    outputs whose cotangent is 0 (ReLU's dead units) are skipped. The per-channel
@@ -61,7 +61,31 @@ template <QuantizedDecoderLayer L, int FI, int FO>
 bool quantized_layer_forward_fast(const std::int32_t* x, std::int32_t* y) {
   using namespace quantized_detail;
   if constexpr (L::desc.kind == LayerKind::fully_connected) {
-    return quantized_layer_forward<L, FI, FO>(x, y);
+    // Two rows a pass over x (each input loaded once for both): on a Cortex-M 3.5 instructions a
+    // product against 5; the same exact sums and the same requantize() per output.
+    constexpr auto A = L::desc.activation;
+    constexpr std::size_t in = L::desc.in.size(), out = L::desc.out.size();
+    bool ok = true;
+    std::size_t o = 0;
+    for (; o + 2 <= out; o += 2) {
+      Wide acc0 = aligned_bias<L, FI>(o), acc1 = aligned_bias<L, FI>(o + 1);
+      const auto* w0 = &L::qweight[o * in];
+      const auto* w1 = w0 + in;
+      for (std::size_t i = 0; i < in; ++i) {
+        const Wide xi = x[i];
+        acc0 += Wide(std::int32_t(w0[i])) * xi;
+        acc1 += Wide(std::int32_t(w1[i])) * xi;
+      }
+      y[o] = activate<A>(requantize(acc0, L::weight_shift[o] + FI - FO, ok));
+      y[o + 1] = activate<A>(requantize(acc1, L::weight_shift[o + 1] + FI - FO, ok));
+    }
+    for (; o < out; ++o) {
+      Wide acc = aligned_bias<L, FI>(o);
+      const auto* w = &L::qweight[o * in];
+      for (std::size_t i = 0; i < in; ++i) acc += Wide(std::int32_t(w[i])) * Wide(x[i]);
+      y[o] = activate<A>(requantize(acc, L::weight_shift[o] + FI - FO, ok));
+    }
+    return ok;
   } else {
     constexpr auto A = L::desc.activation;
     constexpr int ci_n = L::desc.in.c, ih = L::desc.in.h, iw = L::desc.in.w;
