@@ -119,12 +119,12 @@ CheckResult check_maif_q16_file(const char* path, StepTimer* timer) {
     const std::uint32_t fault = fixed_fault_word(out.status);
     // The first output that differs, named with both raw values (a message that quoted torque[0] alone
     // read "-7386 recorded, -7386 replayed" when the free energy was what differed).
-    const char* differs = nullptr;
+    bool differs = false;
     char which[32] = "";
     long recorded = 0, replayed = 0;
     const auto compare = [&](const char* name, int index, long want, long got) {
       if (differs || want == got) return;
-      differs = name;
+      differs = true;
       if (index >= 0) std::snprintf(which, sizeof which, "%s[%d]", name, index);
       else std::snprintf(which, sizeof which, "%s", name);
       recorded = want;

@@ -39,6 +39,15 @@ namespace maif::kernel {
 namespace quantized_detail {
 
 constexpr int floor_div(int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// d 2^(S - s_o): output o's cotangent aligned to the layer's largest weight shift S, the factor the
+// VJP multiplies row o by (exact in 64 bits: the codegen's shift-spread bound); and whether a value
+// fits a 32-bit word, where the product with a weight is one 32 x 32 -> 64-bit multiply-add.
+template <class L>
+constexpr Wide aligned_cotangent(std::int32_t d, std::size_t o) {
+  return Wide(d) * (Wide(1) << (Scales<L>::max_shift - L::weight_shift[o]));
+}
+constexpr bool fits_word(Wide v) { return v >= Wide(marker) && v <= Wide(raw_max); }
 constexpr int positive_mod(int a, int b) { return ((a % b) + b) % b; }
 
 // The layers quantized_avx512.hpp has inner loops for: 4x4, stride 2, padding 1, output twice the
@@ -170,10 +179,9 @@ bool quantized_layer_vjp_fast(const std::int32_t* y, std::int32_t* dy, std::int3
     std::size_t pending = out;  // a row whose factor fits 32 bits, waiting for a second one
     std::int32_t pending_t = 0;
     for (std::size_t o = 0; o < out; ++o) {
-      const Wide d = dy[o];
-      if (d == 0) continue;
-      const Wide t = d * (Wide(1) << (total - L::weight_shift[o]));
-      if (t < Wide(INT32_MIN) || t > Wide(INT32_MAX)) {
+      if (dy[o] == 0) continue;
+      const Wide t = aligned_cotangent<L>(dy[o], o);
+      if (!fits_word(t)) {
         wide_row(o, t);
       } else if (pending == out) {
         pending = o;

@@ -122,11 +122,11 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
     const int iy = static_cast<int>(e - static_cast<std::uint32_t>(ci) * G::ih);
     const auto& rows = C::vjp_rows[iy];
     const std::size_t row_start = (static_cast<std::size_t>(ci) * G::ih + iy) * G::iw;
-    // Input columns ix and ix + 1 meet the same taps s output columns apart: a pair shares each weight.
-    // Interior columns are paired; an interior column (C::vjp_lo <= ix < C::vjp_hi) meets every kx, at output columns s ix - p + kx:
-    // a fixed, unrolled pattern of contiguous weights and cotangents, where a border column walks its
-    // tap list (on a Cortex-M, 2.5 instructions a product against 8).
-    const auto sums = [&]<int Width, bool Interior>(int ix, Wide* acc) {
+    // Interior columns (C::vjp_lo <= ix < C::vjp_hi) meet every kx, at output columns s ix - p + kx: a
+    // fixed, unrolled pattern of contiguous weights and cotangents, computed two columns at a time (ix
+    // and ix + 1 meet the same taps s output columns apart, so the pair shares each weight load); a
+    // border column walks its tap list alone (on a Cortex-M, 2.5 instructions a product against 8).
+    const auto sums = [&]<bool Interior>(int ix, Wide* acc) {
       const auto& cols = C::vjp_cols[ix];
       for (int co = 0; co < G::co; ++co) {
         // The channel's terms summed first, then aligned once by its shift 2^(S - s_co) (exact).
@@ -138,34 +138,27 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
             const std::int32_t* dv = d_row + (ix * G::s - G::p);
             [&]<int... K>(std::integer_sequence<int, K...>) {
               ((part[0] += Wide(std::int32_t(w[K])) * Wide(dv[K])), ...);
-              if constexpr (Width == 2) ((part[1] += Wide(std::int32_t(w[K])) * Wide(dv[K + G::s])), ...);
+              ((part[1] += Wide(std::int32_t(w[K])) * Wide(dv[K + G::s])), ...);
             }(std::make_integer_sequence<int, G::k>{});
           } else {
-            for (int j = 0; j < cols.count; ++j) {
-              const Wide wv = Wide(std::int32_t(w[cols.tap[j]]));
-              const std::int32_t* dv = d_row + cols.at[j];
-              part[0] += wv * Wide(dv[0]);
-              if constexpr (Width == 2) part[1] += wv * Wide(dv[G::s]);
-            }
+            for (int j = 0; j < cols.count; ++j) part[0] += Wide(std::int32_t(w[cols.tap[j]])) * Wide(d_row[cols.at[j]]);
           }
         }
         const int align = total - L::weight_shift[co];
         acc[0] += part[0] << align;
-        if constexpr (Width == 2) acc[1] += part[1] << align;
+        if constexpr (Interior) acc[1] += part[1] << align;
       }
     };
     for (int ix = 0; ix < G::iw;) {
       Wide acc[2] = {0, 0};
       const std::size_t at = row_start + static_cast<std::size_t>(ix);
-      const bool interior = ix >= C::vjp_lo && ix + 1 < C::vjp_hi;  // ix and ix + 1 both interior
-      if (interior) {
-        sums.template operator()<2, true>(ix, acc);
-      } else {  // the few border columns one at a time (pairing them too costs flash, not time)
-        sums.template operator()<1, false>(ix, acc);
+      if (!(ix >= C::vjp_lo && ix + 1 < C::vjp_hi)) {  // a border column, alone
+        sums.template operator()<false>(ix, acc);
         dx[at] = post(at, requantize(acc[0], total, ok));
         ix += 1;
         continue;
       }
+      sums.template operator()<true>(ix, acc);  // ix and ix + 1, both interior
       dx[at] = post(at, requantize(acc[0], total, ok));
       dx[at + 1] = post(at + 1, requantize(acc[1], total, ok));
       ix += 2;
@@ -179,13 +172,11 @@ std::uint32_t vjp_unit(const std::int32_t* d, std::int32_t* dx, std::uint32_t e,
 // is the last reader of d (the schedule's buffer reuse), and the sums are the same exact integers.
 template <class L>
 bool align_fc_cotangents(std::int32_t* d) {
-  constexpr int total = quantized_detail::Scales<L>::max_shift;
+  using quantized_detail::aligned_cotangent;
   constexpr std::size_t out = L::desc.out.size();
-  for (std::size_t o = 0; o < out; ++o) {
-    const Wide t = Wide(d[o]) * (Wide(1) << (total - L::weight_shift[o]));
-    if (t < Wide(INT32_MIN) || t > Wide(INT32_MAX)) return false;
-  }
-  for (std::size_t o = 0; o < out; ++o) d[o] = std::int32_t(Wide(d[o]) * (Wide(1) << (total - L::weight_shift[o])));
+  for (std::size_t o = 0; o < out; ++o)
+    if (!quantized_detail::fits_word(aligned_cotangent<L>(d[o], o))) return false;
+  for (std::size_t o = 0; o < out; ++o) d[o] = std::int32_t(aligned_cotangent<L>(d[o], o));
   return true;
 }
 

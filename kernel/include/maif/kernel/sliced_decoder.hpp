@@ -135,22 +135,19 @@ struct ConvTGather {
   static constexpr auto forward_cols = forward_taps<G::ow, G::iw>();
   static constexpr auto vjp_rows = vjp_taps<G::ih, G::oh>();
   static constexpr auto vjp_cols = vjp_taps<G::iw, G::ow>();
-  // Columns c and c + step whose tap lists are the same taps at positions shifted by `shift` (the
-  // integer forward units compute such a pair in one pass, sharing the weight loads): output columns
-  // ox and ox + s, one input column apart.
-  template <class List, std::size_t Count>
-  static constexpr std::array<bool, Count> pairs(const std::array<List, Count>& lists, int step, int shift) {
-    std::array<bool, Count> out{};
-    for (std::size_t c = 0; c + static_cast<std::size_t>(step) < Count; ++c) {
-      const List& a = lists[c];
-      const List& b = lists[c + static_cast<std::size_t>(step)];
+  // Output columns ox and ox + s (one phase) whose tap lists are the same taps one input column apart:
+  // the integer forward units compute such a pair in one pass, sharing the weight loads.
+  static constexpr auto forward_pair = [] {
+    std::array<bool, G::ow> out{};
+    for (int ox = 0; ox + G::s < G::ow; ++ox) {
+      const auto& a = forward_cols[static_cast<std::size_t>(ox)];
+      const auto& b = forward_cols[static_cast<std::size_t>(ox + G::s)];
       bool same = a.count == b.count;
-      for (int j = 0; same && j < a.count; ++j) same = a.tap[j] == b.tap[j] && b.at[j] == a.at[j] + shift;
-      out[c] = same;
+      for (int j = 0; same && j < a.count; ++j) same = a.tap[j] == b.tap[j] && b.at[j] == a.at[j] + 1;
+      out[static_cast<std::size_t>(ox)] = same;
     }
     return out;
-  }
-  static constexpr auto forward_pair = pairs(forward_cols, G::s, 1);
+  }();
   template <class List, std::size_t Count>
   static constexpr int tap_sum(const std::array<List, Count>& lists) {
     int n = 0;
